@@ -1,0 +1,2 @@
+"""Signal recording components."""
+from . import tracing  # noqa: F401

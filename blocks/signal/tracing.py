@@ -1,0 +1,60 @@
+"""Signal::Tracing: record vector inputs to a CSV file, streaming."""
+from __future__ import annotations
+
+from deployer.core import NewData, Property, TaskContext, component
+from deployer.core.recorder import CsvLog, port_sample
+from deployer.core.types import flatten
+
+
+@component("Signal::Tracing")
+class Tracing(TaskContext):
+    """Record ``in1..inN`` every time ``in1`` receives data (TU/e ``Signal::Tracing``).
+
+    Ours streams rows to ``filename`` as they come instead of holding ``buffersize``
+    samples in memory until stop, so a failure or Ctrl-C loses nothing; ``buffersize``
+    still bounds the number of rows (0: unbounded). Columns are named after the
+    output port feeding each input (``Controller.jointErrors[0]``), time comes from
+    the engine clock.
+    """
+
+    vector_sizes = Property("array", [1.0], "size of each input vector, one entry per input")
+    buffersize = Property("double", 0.0, "maximum number of rows recorded (0: unbounded)")
+    filename = Property("string", "tracing.csv", "CSV file written")
+    Ts = Property("double", 0.001, "sampling time of the traced loop (kept for compatibility)", unit="s")
+
+    def configure_hook(self) -> bool:
+        for name in [p for p in self.ports if p.startswith("in")]:
+            self.remove_port(name)
+        sizes = [int(v) for v in self.vector_sizes]
+        self.require(sizes and all(s > 0 for s in sizes),
+                     f"{self.name}: vector_sizes must list positive sizes, got {list(self.vector_sizes)}")
+        self.require(self.filename != "", f"{self.name}: filename is empty")
+        self.inputs = [self.add_input(f"in{i + 1}", "doubles", event=(i == 0), size=s)
+                       for i, s in enumerate(sizes)]
+        return True
+
+    def start_hook(self) -> bool:
+        self.log = CsvLog(self.filename)
+        return True
+
+    def update_hook(self) -> None:
+        status, _ = self.inputs[0].read()
+        if status != NewData:
+            return
+        if self.buffersize > 0 and self.log.rows >= self.buffersize:
+            return
+        values = []
+        complete = True
+        for port in self.inputs:
+            if port is not self.inputs[0]:
+                port.read()
+            sample = port_sample(port)
+            if sample is None:
+                complete = False
+                continue
+            source = port.channels[0].output.full_name if port.channels else port.full_name
+            values.extend(flatten(source, sample))
+        self.log.add(self.time(), values, complete)
+
+    def stop_hook(self) -> None:
+        self.log.close()

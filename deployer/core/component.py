@@ -1,0 +1,287 @@
+"""TaskContext: the component base class, with RTT's lifecycle and declared interface."""
+from __future__ import annotations
+
+import logging
+import traceback
+from typing import TYPE_CHECKING, Any, ClassVar
+
+from .errors import DeployerError, LifecycleError
+from .lifecycle import ALLOWED, State
+from .operations import operation
+from .ports import Decl, Input, Output
+from .properties import Property, PropertySlot
+from .service import Service
+
+if TYPE_CHECKING:
+    from .activity import Activity
+    from .engine import Engine
+
+log = logging.getLogger("deployer")
+
+
+class TaskContext(Service):
+    """A component: ports, properties, operations and services, driven through RTT's lifecycle.
+
+    Subclasses declare their interface as class attributes (``Property``, ``Input``,
+    ``Output``, methods marked ``@operation``) and override the hooks. Hooks return
+    False to refuse a transition; an exception in ``update_hook`` puts the component
+    in the Exception state.
+    """
+
+    #: Registered type name, set by the ``@component`` decorator.
+    type_name: ClassVar[str] = "TaskContext"
+    #: False when no output depends on an input within the same tick (a plant, a bus, a
+    #: unit delay): connections into such a component do not order the schedule, so it
+    #: may close a feedback loop.
+    feedthrough: ClassVar[bool] = True
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name, self)
+        self.state = State.Init
+        self.peers: dict[str, TaskContext] = {}
+        self.engine: Engine | None = None
+        self.activity: Activity | None = None
+        self._triggered = False
+        self.exception_message = ""
+        self.last_error = ""
+        self.property_aliases: dict[str, str] = {}
+        self.pinned: dict[str, Any] = {}
+        self._declare()
+        self.add_lifecycle_operations()
+        self.state = State.PreOperational
+
+    # -- declaration -------------------------------------------------------------------
+    def _declare(self) -> None:
+        seen: set[str] = set()
+        for klass in type(self).__mro__:
+            for attr, decl in vars(klass).items():
+                if attr in seen:
+                    continue
+                seen.add(attr)
+                if isinstance(decl, Property):
+                    setattr(self, attr, decl.initial())
+                    self.properties[decl.name] = PropertySlot(self, decl, decl.name)
+                    for alias in decl.aliases:
+                        self.property_aliases[alias] = decl.name
+                elif isinstance(decl, Input):
+                    setattr(self, attr, self.add_input(decl.name, decl.type, decl.event, decl.size, decl.doc))
+                elif isinstance(decl, Output):
+                    setattr(self, attr, self.add_output(decl.name, decl.type, decl.size, decl.doc))
+                elif callable(decl) and hasattr(decl, "__operation__"):
+                    op_name, doc = decl.__operation__
+                    self.add_operation(op_name, getattr(self, attr), doc)
+
+    @classmethod
+    def declarations(cls) -> dict[str, list[Any]]:
+        """The class's declared properties, ports and operations (for docs and ``ls``)."""
+        out: dict[str, list[Any]] = {"properties": [], "ports": [], "operations": []}
+        seen: set[str] = set()
+        for klass in cls.__mro__:
+            for attr, decl in vars(klass).items():
+                if attr in seen:
+                    continue
+                seen.add(attr)
+                if isinstance(decl, Property):
+                    out["properties"].append(decl)
+                elif isinstance(decl, Decl):
+                    out["ports"].append(decl)
+                elif callable(decl) and hasattr(decl, "__operation__") and klass is not TaskContext:
+                    out["operations"].append(decl.__operation__)
+        return out
+
+    def property(self, name: str) -> PropertySlot:
+        """The property ``name`` (or a declared alias of it)."""
+        return super().property(self.property_aliases.get(name, name))
+
+    # -- time --------------------------------------------------------------------------
+    def time(self) -> float:
+        """The engine's clock in seconds (simulated or wall clock): never the OS clock."""
+        return self.engine.clock.now() if self.engine is not None else 0.0
+
+    def period(self) -> float:
+        """This component's activity period in seconds (0 for event-driven)."""
+        return self.activity.period if self.activity is not None else 0.0
+
+    # -- hooks (override) --------------------------------------------------------------
+    def configure_hook(self) -> bool:
+        """Validate properties and create dynamic ports; return False to stay PreOperational."""
+        return True
+
+    def start_hook(self) -> bool:
+        """Prepare to run; return False to stay Stopped."""
+        return True
+
+    def update_hook(self) -> None:
+        """One step of the component's work."""
+
+    def error_hook(self) -> None:
+        """Runs instead of ``update_hook`` while in RunTimeError."""
+
+    def stop_hook(self) -> None:
+        """Runs when leaving Running."""
+
+    def cleanup_hook(self) -> None:
+        """Runs when going back to PreOperational."""
+
+    def exception_hook(self) -> None:
+        """Runs on entering the Exception state."""
+
+    # -- lifecycle ---------------------------------------------------------------------
+    def _check(self, transition: str) -> bool:
+        if self.state in ALLOWED[transition]:
+            return True
+        log.warning("%s: cannot %s from state %s", self.name, transition, self.state.name)
+        return False
+
+    def _guarded(self, hook: Any, transition: str) -> bool:
+        self.last_error = ""
+        try:
+            ok = hook() is not False
+            if not ok:
+                self.last_error = f"{transition}_hook returned false"
+        except DeployerError as exc:  # a refusal with a reason (bad property, missing port)
+            ok = False
+            self.last_error = str(exc)
+        except Exception as exc:  # a hook's failure is the component's, not the deployer's
+            self._enter_exception(f"{transition} failed: {type(exc).__name__}: {exc}", exc)
+            self.last_error = self.exception_message
+            return False
+        if not ok:
+            log.error("%s: %s refused: %s", self.name, transition, self.last_error)
+        return ok
+
+    def configure(self) -> bool:
+        """PreOperational/Stopped -> Stopped when ``configure_hook`` accepts."""
+        if not self._check("configure"):
+            return False
+        if self._guarded(self.configure_hook, "configure"):
+            self.state = State.Stopped
+            return True
+        if self.state != State.Exception:
+            self.state = State.PreOperational
+        return False
+
+    def start(self) -> bool:
+        """Stopped -> Running when ``start_hook`` accepts."""
+        if not self._check("start"):
+            return False
+        if self._guarded(self.start_hook, "start"):
+            self.state = State.Running
+            self._triggered = False
+            if self.engine is not None:
+                self.engine.on_started(self)
+            return True
+        return False
+
+    def stop(self) -> bool:
+        """Running/RunTimeError -> Stopped (``stop_hook`` runs)."""
+        if not self._check("stop"):
+            return False
+        if self._guarded(self.stop_hook, "stop"):
+            self.state = State.Stopped
+            return True
+        return False
+
+    def cleanup(self) -> bool:
+        """Stopped -> PreOperational (``cleanup_hook`` runs)."""
+        if not self._check("cleanup"):
+            return False
+        if self._guarded(self.cleanup_hook, "cleanup"):
+            self.state = State.PreOperational
+            return True
+        return False
+
+    def error(self) -> None:
+        """Running -> RunTimeError: ``error_hook`` runs instead of ``update_hook``."""
+        if self.state in ALLOWED["error"]:
+            self.state = State.RunTimeError
+
+    def recover(self) -> bool:
+        """RunTimeError -> Running, Exception -> Stopped."""
+        if self.state == State.RunTimeError:
+            self.state = State.Running
+            return True
+        if self.state == State.Exception:
+            self.state = State.Stopped
+            return True
+        return False
+
+    def exception(self) -> None:
+        """Enter Exception: stop and cleanup hooks run, then ``exception_hook``."""
+        self._enter_exception("exception() called", None)
+
+    def fatal(self) -> None:
+        """Enter FatalError, from which nothing recovers."""
+        self.state = State.FatalError
+
+    def _enter_exception(self, message: str, exc: BaseException | None) -> None:
+        previous = self.state
+        self.state = State.Exception
+        self.exception_message = message
+        if exc is not None:
+            log.debug("%s", "".join(traceback.format_exception(exc)))
+        for hook, needed in ((self.stop_hook, State.Running), (self.cleanup_hook, State.Stopped)):
+            if previous >= needed:
+                try:
+                    hook()
+                except Exception as e:  # already failing: report, keep going
+                    log.error("%s: %s raised during exception handling: %s", self.name, hook.__name__, e)
+        try:
+            self.exception_hook()
+        except Exception as e:
+            log.error("%s: exception_hook raised: %s", self.name, e)
+        if self.engine is not None:
+            self.engine.report_exception(self, message)
+
+    def step(self) -> None:
+        """Run one execution cycle as the activity would (update or error hook)."""
+        try:
+            if self.state == State.Running:
+                self.update_hook()
+            elif self.state == State.RunTimeError:
+                self.error_hook()
+        except Exception as exc:
+            self._enter_exception(f"update failed: {type(exc).__name__}: {exc}", exc)
+
+    def _trigger(self) -> None:
+        self._triggered = True
+
+    # -- the lifecycle as script operations --------------------------------------------
+    def add_lifecycle_operations(self) -> None:
+        """Expose the RTT TaskCore operations (configure, start, isRunning, ...)."""
+        ops = {
+            "configure": self.configure, "start": self.start, "stop": self.stop,
+            "cleanup": self.cleanup, "recover": self.recover, "error": self.error,
+            "activate": lambda: self.state >= State.Stopped,
+            "isRunning": lambda: self.state in (State.Running, State.RunTimeError),
+            "isConfigured": lambda: self.state >= State.Stopped,
+            "isActive": lambda: self.state >= State.PreOperational,
+            "inException": lambda: self.state == State.Exception,
+            "inFatalError": lambda: self.state == State.FatalError,
+            "inRunTimeError": lambda: self.state == State.RunTimeError,
+            "getState": lambda: self.state.name,
+            "getPeriod": self.period,
+            "getName": lambda: self.name,
+            "trigger": self._trigger_op, "update": self._update_op,
+        }
+        for name, fn in ops.items():
+            self.add_operation(name, fn)
+
+    def _trigger_op(self) -> bool:
+        self._trigger()
+        return True
+
+    def _update_op(self) -> bool:
+        self.step()
+        return self.state in (State.Running, State.RunTimeError)
+
+    def require(self, condition: bool, message: str) -> None:
+        """Raise LifecycleError(message) unless ``condition``: for configure/start checks."""
+        if not condition:
+            raise LifecycleError(message)
+
+    def __repr__(self) -> str:
+        return f"<{self.type_name} {self.name} {self.state.name}>"
+
+
+__all__ = ["TaskContext", "Property", "Input", "Output", "operation", "State"]

@@ -1,0 +1,234 @@
+"""The execution engine: one deterministic schedule for every activity of a deployment.
+
+Each base tick (the gcd of all periods) the components run once, in data-flow order
+computed from the connection graph, so an event chain started by a 1 kHz reader
+completes within that tick. A periodic component runs when its period divides the tick;
+an event-driven one when an event port received data earlier in the same tick (or
+since it last ran); a slave right after its master.
+"""
+from __future__ import annotations
+
+import logging
+import math
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import networkx as nx
+
+from .activity import Activity
+from .clock import RealtimeClock, SimClock
+from .component import TaskContext
+from .errors import ScheduleError
+from .lifecycle import State
+from .topics import TopicBus
+
+log = logging.getLogger("deployer")
+
+
+@dataclass(order=True)
+class _Scheduled:
+    time: float
+    seq: int
+    action: Callable[[], None] = field(compare=False)
+
+
+class Engine:
+    """Owns the components, the clock, the topic bus and the schedule."""
+
+    def __init__(self, realtime: bool = False) -> None:
+        self.components: dict[str, TaskContext] = {}
+        self.clock: SimClock = RealtimeClock() if realtime else SimClock()
+        self.topics = TopicBus()
+        self.exceptions: list[tuple[float, str, str]] = []
+        self.finish_reason = ""
+        self.tick_hooks: list[Callable[[float], None]] = []
+        self.exit_hooks: list[Callable[[], None]] = []
+        self._scheduled: list[_Scheduled] = []
+        self._seq = 0
+        self._plan: list[tuple[TaskContext, int, list[TaskContext]]] | None = None
+        self.base_dt_ns = 1_000_000
+        self.seed = 0  # the run's seed: random sources and simulations derive theirs from it
+
+    # -- membership --------------------------------------------------------------------
+    def add(self, comp: TaskContext) -> TaskContext:
+        """Make ``comp`` part of this engine (non-periodic until given an activity)."""
+        comp.engine = self
+        if comp.activity is None:
+            comp.activity = Activity()
+        self.components[comp.name] = comp
+        self.invalidate()
+        return comp
+
+    def remove(self, name: str) -> None:
+        """Take a component out (its ports are disconnected)."""
+        comp = self.components.pop(name)
+        for port in comp.all_ports():
+            port.disconnect()
+        comp.engine = None
+        self.invalidate()
+
+    def set_activity(self, comp: TaskContext, activity: Activity) -> None:
+        """Give ``comp`` an activity (allowed while not running, as in RTT)."""
+        if comp.state in (State.Running, State.RunTimeError):
+            raise ScheduleError(f"{comp.name}: cannot change the activity of a running component")
+        comp.activity = activity
+        self.invalidate()
+
+    def invalidate(self) -> None:
+        """Forget the schedule; it is rebuilt before the next tick."""
+        self._plan = None
+
+    # -- schedule ----------------------------------------------------------------------
+    def dataflow_graph(self) -> nx.DiGraph:
+        """Edges writer -> reader for every connection that orders the schedule."""
+        g = nx.DiGraph()
+        g.add_nodes_from(self.components)
+        for comp in self.components.values():
+            for port in comp.all_ports():
+                if port.direction != "out":
+                    continue
+                readers = [ch for ch in port.channels if not ch.policy.is_buffer]
+                for topic in port.sinks:
+                    readers.extend(ch for ch in getattr(getattr(topic, "port", None), "channels", [])
+                                   if not ch.policy.is_buffer)
+                for ch in readers:
+                    target = ch.input.owner
+                    if target is comp or not getattr(target, "feedthrough", True):
+                        continue
+                    if target.name in self.components:
+                        g.add_edge(comp.name, target.name)
+            if comp.activity is not None and comp.activity.slave and comp.activity.master:
+                g.add_edge(comp.activity.master, comp.name)
+        return g
+
+    def check_loops(self) -> None:
+        """Raise ScheduleError naming the components of an algebraic loop, if any."""
+        g = self.dataflow_graph()
+        try:
+            cycle = nx.find_cycle(g)
+        except nx.NetworkXNoCycle:
+            return
+        names = [a for a, _ in cycle] + [cycle[0][0]]
+        raise ScheduleError(
+            "algebraic loop: " + " -> ".join(names)
+            + "; break it with a BUFFER connection or a component without direct feedthrough")
+
+    def order(self) -> list[str]:
+        """Component names in data-flow order (ties broken by deployment order)."""
+        self.check_loops()
+        index = {name: i for i, name in enumerate(self.components)}
+        return list(nx.lexicographical_topological_sort(self.dataflow_graph(), key=index.__getitem__))
+
+    def _build_plan(self) -> None:
+        periods = [c.activity.period for c in self.components.values()
+                   if c.activity and c.activity.period > 0 and not c.activity.slave]
+        ns = [max(1, round(p * 1e9)) for p in periods]
+        self.base_dt_ns = math.gcd(*ns) if ns else 1_000_000
+        if self.clock.tick == 0:
+            self.clock.dt_ns = self.base_dt_ns
+        elif self.clock.dt_ns != self.base_dt_ns:
+            # keep simulated time continuous across a change of base tick
+            t_ns = self.clock.tick * self.clock.dt_ns
+            self.clock.dt_ns = self.base_dt_ns
+            self.clock.tick = -(-t_ns // self.base_dt_ns)
+        slaves: dict[str, list[TaskContext]] = {}
+        for c in self.components.values():
+            if c.activity.slave and c.activity.master:
+                slaves.setdefault(c.activity.master, []).append(c)
+        plan = []
+        for name in self.order():
+            c = self.components[name]
+            act = c.activity
+            if act.slave:
+                continue
+            stride = max(1, round(act.period * 1e9 / self.base_dt_ns)) if act.period > 0 else 0
+            plan.append((c, stride, slaves.get(name, [])))
+        self._plan = plan
+
+    # -- running -----------------------------------------------------------------------
+    def now(self) -> float:
+        """The current simulated (or nominal real) time in seconds."""
+        return self.clock.now()
+
+    def at(self, t: float, action: Callable[[], None]) -> None:
+        """Run ``action`` at the start of the first tick at or after time ``t``."""
+        self._seq += 1
+        self._scheduled.append(_Scheduled(t, self._seq, action))
+        self._scheduled.sort()
+
+    def step(self) -> None:
+        """Run one base tick."""
+        if self._plan is None:
+            self._build_plan()
+        clock = self.clock
+        clock.wait_for_tick()
+        t = clock.now()
+        while self._scheduled and self._scheduled[0].time <= t + 1e-12:
+            self._scheduled.pop(0).action()
+            if self._plan is None:
+                self._build_plan()
+        k = clock.tick
+        running = (State.Running, State.RunTimeError)
+        for comp, stride, slaves in self._plan:  # type: ignore[union-attr]
+            if comp._triggered or (stride and k % stride == 0):
+                comp._triggered = False
+                if comp.state in running:
+                    comp.step()
+                    for s in slaves:
+                        if s.state in running:
+                            s.step()
+        for hook in self.tick_hooks:
+            hook(t)
+        clock.tick += 1
+
+    def run(self, duration: float | None = None, progress: bool = False) -> str:
+        """Run ticks until ``duration`` simulated seconds passed, a component asked to
+        finish, or Ctrl-C; return why it ended."""
+        self.finish_reason = ""
+        if self._plan is None:
+            self._build_plan()
+        end = None if duration is None else self.now() + duration
+        show = progress and sys.stderr.isatty() and end is not None
+        last_shown = time.monotonic()
+        try:
+            while not self.finish_reason:
+                if end is not None and self.now() >= end - 1e-12:
+                    self.finish_reason = f"duration of {duration:g} s reached"
+                    break
+                self.step()
+                if show and time.monotonic() - last_shown > 0.5:
+                    last_shown = time.monotonic()
+                    sys.stderr.write(f"\r  simulated {self.now():8.2f} / {end:.2f} s")
+                    sys.stderr.flush()
+        except KeyboardInterrupt:
+            self.finish_reason = "interrupted"
+        if show:
+            sys.stderr.write("\r" + " " * 40 + "\r")
+        return self.finish_reason
+
+    def request_finish(self, who: str, reason: str = "") -> None:
+        """Ask the engine to end the run after the current tick."""
+        self.finish_reason = f"{who} finished" + (f": {reason}" if reason else "")
+
+    # -- notifications from components -------------------------------------------------
+    def on_started(self, comp: TaskContext) -> None:
+        """A component entered Running."""
+
+    def report_exception(self, comp: TaskContext, message: str) -> None:
+        """A component entered Exception: report it once; the rest keeps running."""
+        self.exceptions.append((self.now(), comp.name, message))
+        log.error("t=%.4f s: component %s entered the Exception state: %s", self.now(), comp.name, message)
+
+    def shutdown(self) -> None:
+        """Stop and clean up every component (reverse deployment order), then run exit hooks."""
+        for comp in reversed(list(self.components.values())):
+            if comp.state in (State.Running, State.RunTimeError):
+                comp.stop()
+        for comp in reversed(list(self.components.values())):
+            if comp.state == State.Stopped:
+                comp.cleanup()
+        for hook in self.exit_hooks:
+            hook()
+        self.exit_hooks.clear()

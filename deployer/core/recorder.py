@@ -1,0 +1,115 @@
+"""Streaming CSV recording of port samples: the reporter behind ``--record``.
+
+Rows go straight to a buffered file, so a one-hour run costs no memory; the header is
+fixed once every recorded port has produced a sample (rows before that are held and
+padded with NaN). ``flush`` is safe to call at any time: on a failure, a safety trip
+or Ctrl-C the file holds everything up to the last completed tick.
+"""
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import IO, Any
+
+from .ports import InputPort, Port
+from .types import flatten
+
+_HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
+
+
+class CsvLog:
+    """Write rows of (time, named numbers) to CSV with a header fixed from the data."""
+
+    def __init__(self, path: str | Path) -> None:
+        self.path = Path(path)
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._file: IO[str] | None = open(self.path, "w", newline="", buffering=1 << 16)
+        self._writer = csv.writer(self._file)
+        self.columns: list[str] | None = None
+        self._held: list[tuple[float, dict[str, float]]] = []
+        self.rows = 0
+
+    def add(self, t: float, values: list[tuple[str, float]], complete: bool = True) -> None:
+        """Append one row; ``complete`` says every source has produced a sample."""
+        if self._file is None:
+            return
+        if self.columns is None:
+            self._held.append((t, dict(values)))
+            if complete or len(self._held) >= _HOLD_LIMIT:
+                self._fix_header()
+            return
+        row = dict(values)
+        self._write(t, row)
+
+    def _fix_header(self) -> None:
+        cols: dict[str, None] = {}
+        for _, row in self._held:
+            cols.update(dict.fromkeys(row))
+        self.columns = list(cols)
+        self._writer.writerow(["time", *self.columns])
+        for t, row in self._held:
+            self._write(t, row)
+        self._held.clear()
+
+    def _write(self, t: float, row: dict[str, float]) -> None:
+        self._writer.writerow([repr(t), *(_fmt(row.get(c, math.nan)) for c in self.columns)])
+        self.rows += 1
+
+    def flush(self) -> None:
+        """Write held rows and push the buffer to disk."""
+        if self._file is None:
+            return
+        if self.columns is None and self._held:
+            self._fix_header()
+        self._file.flush()
+
+    def close(self) -> None:
+        """Flush and close the file (idempotent)."""
+        if self._file is not None:
+            self.flush()
+            self._file.close()
+            self._file = None
+
+
+def _fmt(v: float) -> str:
+    return repr(float(v))
+
+
+def port_sample(port: Port) -> Any:
+    """The latest sample seen on a port, without consuming anything."""
+    if isinstance(port, InputPort):
+        for ch in port.channels:
+            if ch.output.last is not None:
+                return ch.output.last
+        return port.last
+    return port.last  # type: ignore[attr-defined]
+
+
+class Reporter:
+    """Sample a set of ports every ``every`` ticks into a CSV log (columns ``Comp.port[i]``)."""
+
+    def __init__(self, path: str | Path, ports: list[Port], every: int = 1) -> None:
+        self.log = CsvLog(path)
+        self.ports = ports
+        self.every = max(1, every)
+        self._count = 0
+
+    def sample(self, t: float) -> None:
+        """Engine tick hook: record one row every ``every`` ticks."""
+        self._count += 1
+        if (self._count - 1) % self.every:
+            return
+        values: list[tuple[str, float]] = []
+        complete = True
+        for p in self.ports:
+            s = port_sample(p)
+            if s is None:
+                complete = False
+            else:
+                values.extend(flatten(p.full_name, s))
+        self.log.add(t, values, complete)
+
+    def close(self) -> None:
+        """Flush and close."""
+        self.log.close()

@@ -1,0 +1,88 @@
+"""Recording: CSV header naming, message flattening, streaming, flush on failure."""
+import csv
+
+import numpy as np
+
+from deployer.core import Activity, Engine, TaskContext, connect
+from deployer.core.msgs import Twist, Vector3
+from deployer.core.recorder import Reporter
+from runtime_parts import Counter, Scale
+
+
+class TwistSource(TaskContext):
+    def __init__(self, name):
+        super().__init__(name)
+        self.out = self.add_output("out", "geometry_msgs/Twist")
+        self.flag = self.add_output("flag", "bool")
+
+    def update_hook(self):
+        t = self.time()
+        self.out.write(Twist(Vector3(t, 0.0, 0.0), Vector3(0.0, 0.0, -t)))
+        self.flag.write(t > 0.0015)
+
+
+def rows(path):
+    with open(path) as f:
+        return list(csv.reader(f))
+
+
+def test_columns_named_after_ports_and_fields(tmp_path):
+    e = Engine()
+    c, tw = e.add(Counter("c")), e.add(TwistSource("tw"))
+    for comp in (c, tw):
+        e.set_activity(comp, Activity(0.001)); comp.configure(); comp.start()
+    r = Reporter(tmp_path / "log.csv", [c.out, tw.out, tw.flag])
+    e.tick_hooks.append(r.sample)
+    e.run(0.003)
+    r.close()
+    data = rows(tmp_path / "log.csv")
+    assert data[0] == ["time", "c.out[0]", "c.out[1]", "tw.out.linear.x", "tw.out.linear.y", "tw.out.linear.z",
+                       "tw.out.angular.x", "tw.out.angular.y", "tw.out.angular.z", "tw.flag"]
+    assert [float(x) for x in data[3]] == [0.002, 3.0, 0.002, 0.002, 0, 0, 0, 0, -0.002, 1.0]
+    assert len(data) == 4
+
+
+def test_late_port_is_padded_then_header_fixed(tmp_path):
+    e = Engine()
+    c = e.add(Counter("c")); e.set_activity(c, Activity(0.001))
+    s = e.add(Scale("s")); connect(c.out, s.inp)
+    s.inp_gate = True
+    for comp in (c, s):
+        comp.configure(); comp.start()
+    s.stop()
+    r = Reporter(tmp_path / "log.csv", [c.out, s.out])
+    e.tick_hooks.append(r.sample)
+    e.run(0.002)
+    s.start()
+    e.run(0.002)
+    r.close()
+    data = rows(tmp_path / "log.csv")
+    assert data[0] == ["time", "c.out[0]", "c.out[1]", "s.out[0]", "s.out[1]"]
+    assert data[1][3] == "nan" and float(data[4][3]) == 8.0
+
+
+def test_every_n_ticks_and_flush_keeps_rows(tmp_path):
+    e = Engine()
+    c = e.add(Counter("c")); e.set_activity(c, Activity(0.001)); c.configure(); c.start()
+    r = Reporter(tmp_path / "log.csv", [c.out], every=10)
+    e.tick_hooks.append(r.sample)
+    e.run(0.1)
+    r.log.flush()  # what a failure or Ctrl-C does: the file is complete up to now
+    data = rows(tmp_path / "log.csv")
+    assert len(data) == 11 and float(data[-1][0]) == 0.09
+    r.close()
+
+
+def test_tracing_component_streams_and_names_sources(tmp_path):
+    from harness import Harness
+    from blocks.signal.tracing import Tracing
+    h = Harness(Tracing, {"vector_sizes": [2.0, 1.0], "filename": str(tmp_path / "trace.csv")})
+    assert h.started
+    for k in range(3):
+        h.feed("in2", np.array([10.0 * k]))
+        h.feed("in1", np.array([k, -k], dtype=float))
+        h.step()
+    h.comp.stop()
+    data = rows(tmp_path / "trace.csv")
+    assert data[0] == ["time", "driver.feed_in1[0]", "driver.feed_in1[1]", "driver.feed_in2[0]"]
+    assert [float(v) for v in data[3]] == [0.002, 2.0, -2.0, 20.0]
