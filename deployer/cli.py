@@ -97,7 +97,7 @@ class Run:
         if not self.args.record or self.reporter is not None:
             return
         if self.args.ports:
-            ports = [self.deployer.port(p.strip()) for p in self.args.ports.split(",") if p.strip()]
+            ports = [self.deployer.find_port(p.strip()) for p in self.args.ports.split(",") if p.strip()]
         else:
             ports = [p for c in self.engine.components.values() for p in c.all_ports() if p.direction == "out"]
         self.engine._build_plan()

@@ -100,7 +100,7 @@ class Console:
             elif word == "ls":
                 self.ls(rest)
             elif word == "cd":
-                self.cwd = None if rest in ("", "..") else self.run.deployer.component(rest)
+                self.cwd = None if rest in ("", "..") else self.run.deployer.get_component(rest)
             elif word == "time":
                 self.say(f"{self.run.engine.now():.6f} s")
             elif word == "run":
@@ -114,7 +114,7 @@ class Console:
 
     def ls(self, name: str) -> None:
         if name or self.cwd is not None:
-            self.say(describe_component(self.run.deployer.component(name) if name else self.cwd))
+            self.say(describe_component(self.run.deployer.get_component(name) if name else self.cwd))
             return
         for comp in self.run.engine.components.values():
             act = comp.activity.describe() if comp.activity else ""

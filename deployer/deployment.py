@@ -72,7 +72,7 @@ class Deployer(TaskContext):
             return path
         return self.script_dirs[-1] / path
 
-    def component(self, name: str) -> TaskContext:
+    def get_component(self, name: str) -> TaskContext:
         """A loaded component (or this deployer) by name; raise with suggestions."""
         if name == self.name:
             return self
@@ -81,12 +81,12 @@ class Deployer(TaskContext):
         except KeyError:
             raise not_found("component", name, f"deployer {self.name}", self.engine_.components) from None
 
-    def port(self, name: str) -> Port:  # type: ignore[override]
+    def find_port(self, name: str) -> Port:
         """Resolve ``Comp.port`` or ``Comp.service.port``."""
         parts = name.split(".")
         if len(parts) < 2:
             raise DeployerError(f"'{name}' is not a port name: expected 'Component.port'")
-        svc: Any = self.component(parts[0])
+        svc: Any = self.get_component(parts[0])
         for part in parts[1:-1]:
             if part not in svc.services:
                 raise not_found("service", part, svc.full_name, svc.services)
@@ -124,7 +124,7 @@ class Deployer(TaskContext):
 
     def unload_component(self, name: str) -> bool:
         """Remove a stopped component."""
-        comp = self.component(name)
+        comp = self.get_component(name)
         if comp.state in (State.Running, State.RunTimeError):
             raise DeployerError(f"cannot unload {name}: it is running")
         self.engine_.remove(name)
@@ -135,23 +135,23 @@ class Deployer(TaskContext):
         """Give a component a periodic (period > 0) or event-driven (period 0) activity."""
         if period < 0:
             raise DeployerError(f"setActivity({name}): period must be >= 0, got {period}")
-        self.engine_.set_activity(self.component(name), Activity(float(period), int(priority), int(scheduler)))
+        self.engine_.set_activity(self.get_component(name), Activity(float(period), int(priority), int(scheduler)))
         return True
 
     def set_slave_activity(self, name: str, period: float = 0.0) -> bool:
         """Make a component run only when updated explicitly."""
-        self.engine_.set_activity(self.component(name), Activity(float(period), slave=True))
+        self.engine_.set_activity(self.get_component(name), Activity(float(period), slave=True))
         return True
 
     def set_master_slave_activity(self, master: str, slave: str) -> bool:
         """Make ``slave`` run right after ``master`` each time the master runs."""
-        self.component(master)
-        self.engine_.set_activity(self.component(slave), Activity(slave=True, master=master))
+        self.get_component(master)
+        self.engine_.set_activity(self.get_component(slave), Activity(slave=True, master=master))
         return True
 
     def connect_ports(self, a: str, b: str, policy: ConnPolicy | None = None) -> bool:
         """Connect two ports (either order) with a connection policy."""
-        ch = connect(self.port(a), self.port(b), policy or ConnPolicy())
+        ch = connect(self.find_port(a), self.find_port(b), policy or ConnPolicy())
         self.engine_.invalidate()
         try:
             self.engine_.check_loops()
@@ -164,20 +164,20 @@ class Deployer(TaskContext):
         """Bind a port to a topic of the in-process bus (``ros.topic("/name")``)."""
         if not isinstance(policy, ConnPolicy) or policy.transport != ROS_TRANSPORT or not policy.name_id:
             raise DeployerError(f"stream({port}, ...): expected ros.topic(\"/name\") as the policy")
-        self.engine_.topics.stream(self.port(port), policy.name_id, policy)
+        self.engine_.topics.stream(self.find_port(port), policy.name_id, policy)
         self.engine_.invalidate()
         self.engine_.check_loops()
         return True
 
     def add_peer(self, a: str, b: str) -> bool:
         """Make component ``b`` a peer of ``a``."""
-        ca, cb = self.component(a), self.component(b)
+        ca, cb = self.get_component(a), self.get_component(b)
         ca.peers[cb.name] = cb
         return True
 
     def load_service(self, comp: str, service: str) -> bool:
         """Load a service (os, print, marshalling, ros) into a component."""
-        target = self.component(comp)
+        target = self.get_component(comp)
         if service not in SERVICES:
             raise not_found("service", service, "the service registry", SERVICES)
         if service not in target.services:

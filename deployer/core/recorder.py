@@ -104,7 +104,10 @@ class Reporter:
         complete = True
         for p in self.ports:
             s = port_sample(p)
-            if s is None:
+            if s is None and p.type == "doubles" and p.size:
+                # the columns are known from the declared size: no need to hold rows back
+                values.extend((f"{p.full_name}[{i}]", math.nan) for i in range(p.size))
+            elif s is None:
                 complete = False
             else:
                 values.extend(flatten(p.full_name, s))

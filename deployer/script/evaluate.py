@@ -1,0 +1,139 @@
+"""Expression evaluation: values, name resolution and calls (the interpreter's base)."""
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from deployer.core.errors import DeployerError, LookupFailed
+from deployer.core.properties import PropertySlot, describe
+
+from . import ast, values
+from .errors import ScriptError
+from .resolve import CALLABLES, Bound, Method, first_segment, kind_of, member
+
+if TYPE_CHECKING:
+    from deployer.core.component import TaskContext
+
+    from .interpreter import _Frame
+
+
+class Evaluator:
+    """Evaluates expressions in the innermost frame; errors become ScriptErrors at the node."""
+
+    deployer: "TaskContext"
+    builtins: dict[str, Any]
+    _frames: list["_Frame"]
+    _run_script_fn: Method
+
+    @property
+    def current_file(self) -> str:
+        """The file name of the script running now ('' when none runs)."""
+        return self._frames[-1].source.filename if self._frames else ""
+
+    def _err(self, node: ast.Node, message: str) -> ScriptError:
+        return self._frames[-1].source.error(message, node.line, node.col)
+
+    def _condition(self, node: ast.Node, what: str) -> bool:
+        value = self._eval(node)
+        try:
+            return values.as_bool(value, what)
+        except DeployerError as exc:
+            raise self._err(node, str(exc)) from None
+
+    # -- expressions -------------------------------------------------------------------
+    def _eval(self, node: ast.Node) -> Any:
+        """The value of an expression."""
+        if isinstance(node, ast.Literal):
+            return node.value
+        if isinstance(node, (ast.Name, ast.Attr)):
+            return self._as_value(self._resolve(node), node)
+        if isinstance(node, ast.Call):
+            func = self._resolve(node.func)
+            if not isinstance(func, CALLABLES):
+                raise self._err(node, f"{ast.dotted(node.func)} is {kind_of(func)}, not an operation")
+            return self._invoke(node, func, [values.copy_value(self._eval(a)) for a in node.args])
+        if isinstance(node, ast.Index):
+            container = self._eval(node.obj)
+            index = self._index(node, container)
+            item = container[index]
+            return float(item) if isinstance(container, np.ndarray) else item
+        if isinstance(node, ast.Binary):
+            return self._binary(node)
+        if isinstance(node, ast.Unary):
+            operand = self._eval(node.operand)
+            return self._guard(node, values.unary, node.op, operand)
+        if isinstance(node, ast.Ternary):
+            branch = node.then if self._condition(node.cond, "the condition of '?'") else node.else_
+            return self._eval(branch)
+        raise self._err(node, f"cannot evaluate {type(node).__name__}")
+
+    def _binary(self, node: ast.Binary) -> Any:
+        if node.op in ("&&", "||"):
+            left = self._condition(node.left, f"the left side of '{node.op}'")
+            if left == (node.op == "||"):
+                return left
+            return self._condition(node.right, f"the right side of '{node.op}'")
+        left, right = self._eval(node.left), self._eval(node.right)
+        return self._guard(node, values.binary, node.op, left, right)
+
+    def _guard(self, node: ast.Node, fn: Callable[..., Any], *args: Any) -> Any:
+        try:
+            return fn(*args)
+        except DeployerError as exc:
+            raise self._err(node, str(exc)) from None
+
+    def _index(self, node: ast.Index, container: Any) -> int:
+        index = self._eval(node.index)
+        if not values.is_int(index):
+            raise self._err(node.index, f"an index must be an int, got {describe(index)}")
+        if not isinstance(container, (np.ndarray, list, tuple, str)):
+            raise self._err(node, f"{describe(container)} cannot be indexed")
+        if not 0 <= index < len(container):
+            raise self._err(node.index, f"index {index} out of range: {ast.dotted(node.obj)} "
+                                        f"has {len(container)} elements")
+        return int(index)
+
+    def _resolve(self, node: ast.Node) -> Any:
+        """What a name path designates (a port, property slot, operation, value ...)."""
+        if isinstance(node, ast.Name):
+            frame = self._frames[-1]
+            return self._lookup(node, None, node.name, frame.scope)
+        if isinstance(node, ast.Attr):
+            parent = self._resolve(node.obj)
+            if isinstance(parent, (PropertySlot, *CALLABLES)):
+                parent = self._as_value(parent, node.obj)
+            return self._lookup(node, parent, node.name)
+        return self._eval(node)
+
+    def _lookup(self, node: ast.Node, parent: Any, name: str, scope: Scope | None = None) -> Any:
+        try:
+            if scope is not None:
+                return first_segment(name, scope, self.builtins, self.deployer)
+            return member(parent, name)
+        except LookupFailed as exc:
+            raise self._err(node, str(exc)) from None
+
+    def _as_value(self, obj: Any, node: ast.Node) -> Any:
+        """A property's value; an operation or method named without '()' is called."""
+        if isinstance(obj, PropertySlot):
+            return obj.get()
+        if isinstance(obj, CALLABLES):
+            return self._invoke(node, obj, [])
+        return obj
+
+    def _invoke(self, node: ast.Node, func: Bound | Method, args: list[Any]) -> Any:
+        path = func.path
+        try:
+            return func(*args)
+        except ScriptError as exc:
+            if func is self._run_script_fn:
+                exc.included_from.append((self.current_file, node.line, node.col))
+            raise
+        except DeployerError as exc:
+            raise self._err(node, str(exc)) from exc
+        except RecursionError:
+            raise
+        except Exception as exc:  # the callee's bug is reported, never escapes raw
+            raise self._err(node, f"{path} raised {type(exc).__name__}: {exc}") from exc

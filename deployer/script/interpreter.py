@@ -1,0 +1,310 @@
+"""The interpreter: runs parsed deployment scripts against a deployer component."""
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from deployer.core.component import TaskContext
+from deployer.core.errors import DeployerError, suggest
+from deployer.core.properties import PropertySlot, coerce, describe
+from deployer.core.service import Service
+
+from . import ast, values
+from .errors import ScriptError, Source
+from .evaluate import Evaluator
+from .parser import parse
+from .resolve import CALLABLES, Method, kind_of, property_of
+
+
+class Scope(dict):
+    """The variables of one script: name -> value, with declared types and constants."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.types: dict[str, str] = {}
+        self.consts: set[str] = set()
+
+
+@dataclasses.dataclass
+class _Frame:
+    source: Source
+    scope: Scope
+    directory: Path
+
+
+class _Break(Exception):
+    """Unwinds to the innermost loop."""
+
+
+class Interpreter(Evaluator):
+    """Runs scripts against ``deployer``: its operations are the script verbs, its
+    services (os, print, ros, ...) and peers (the loaded components) are names.
+
+    ``on_wait`` is called by ``waitForInterrupt()``: the deployer runs the engine there.
+    """
+
+    #: A while/for loop running more iterations than this is stopped with an error.
+    max_iterations = 1_000_000
+    #: How deep runScript may nest (a script that runs itself stops here).
+    max_include_depth = 16
+
+    def __init__(self, deployer: TaskContext, on_wait: Callable[[], None] | None = None) -> None:
+        self.deployer = deployer
+        self.on_wait = on_wait
+        #: The top-level scope: run_file, run_text and eval_statement share it.
+        self.variables = Scope()
+        self._frames: list[_Frame] = []
+        self._run_script_fn = Method("runScript", self._run_script, 1, 1, usage="runScript(path)")
+        self.builtins: dict[str, Any] = {
+            "runScript": self._run_script_fn,
+            "waitForInterrupt": Method("waitForInterrupt", self._wait),
+            "array": Method("array", values.make_array, 0, None, usage="array(a, b, ...) or array(n[, value])"),
+            "ints": Method("ints", values.make_ints, 0, None, usage="ints(a, b, ...) or ints(n)"),
+            "strings": Method("strings", values.make_strings, 0, None, usage='strings("a", ...) or strings(n)'),
+            "ConnPolicy": Method("ConnPolicy", values.make_policy, 0, None),
+            "double": Method("double", values.to_double, 1, 1, usage="double(x)"),
+            "int": Method("int", values.to_int, 1, 1, usage="int(x)"),
+        }
+
+    # -- public API --------------------------------------------------------------------
+    @property
+    def current_dir(self) -> Path:
+        """The directory of the running script: relative paths in it start here."""
+        return self._frames[-1].directory if self._frames else Path(".")
+
+    def run_file(self, path: str | Path, fresh_scope: bool = False) -> None:
+        """Run a script file (in the top-level scope unless ``fresh_scope``)."""
+        path = Path(path)
+        try:
+            text = path.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise ScriptError(f"cannot read script: {getattr(exc, 'strerror', None) or exc}",
+                              str(path), 1, 1) from None
+        self.run_text(text, str(path), fresh_scope)
+
+    def run_text(self, text: str, filename: str = "<string>", fresh_scope: bool = False) -> None:
+        """Run script text; ``filename`` names it in errors and anchors relative paths."""
+        directory = Path(".") if filename.startswith("<") else Path(filename).parent
+        self._run(text, filename, Scope() if fresh_scope else self.variables, directory)
+
+    def eval_statement(self, text: str, filename: str = "<console>") -> Any:
+        """Run one statement or expression in the top-level scope and return its value."""
+        return self._run(text, filename, self.variables, Path("."))
+
+    # -- running -----------------------------------------------------------------------
+    def _run(self, text: str, filename: str, scope: Scope, directory: Path) -> Any:
+        program = parse(text, filename)
+        self._frames.append(_Frame(Source(filename, text), scope, directory))
+        try:
+            result = None
+            for stmt in program.body:
+                result = self._exec(stmt)
+            return result
+        finally:
+            self._frames.pop()
+
+    def _run_script(self, path: Any) -> bool:
+        if not isinstance(path, str):
+            raise DeployerError(f"runScript expects a file name string, got {describe(path)}")
+        if len(self._frames) > self.max_include_depth:
+            raise DeployerError(f"runScript nested more than {self.max_include_depth} deep "
+                                "(does a script run itself?)")
+        target = Path(path)
+        if not target.is_absolute():
+            target = self.current_dir / target
+        try:
+            text = target.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise DeployerError(f"cannot read script {target}: "
+                                f"{getattr(exc, 'strerror', None) or exc}") from None
+        # Orocos scripts share components and services, not variables: a fresh scope
+        self._run(text, str(target), Scope(), target.parent)
+        return True
+
+    def _wait(self) -> bool:
+        if self.on_wait is not None:
+            self.on_wait()
+        elif "waitForInterrupt" in self.deployer.operations:
+            self.deployer.operations["waitForInterrupt"]()
+        return True
+
+    # -- statements --------------------------------------------------------------------
+    def _exec(self, stmt: ast.Node) -> Any:
+        """Execute one statement; runtime errors become ScriptErrors at its position."""
+        try:
+            return self._dispatch(stmt)
+        except (ScriptError, _Break):
+            raise
+        except DeployerError as exc:
+            raise self._err(stmt, str(exc)) from exc
+        except RecursionError:
+            raise self._err(stmt, "expression nested too deeply") from None
+        except Exception as exc:  # a bug or an odd value: report it, never escape raw
+            raise self._err(stmt, f"{type(exc).__name__}: {exc}") from exc
+
+    def _dispatch(self, stmt: ast.Node) -> Any:
+        if isinstance(stmt, ast.ExprStmt):
+            return self._expr_statement(stmt, stmt.expr)
+        if isinstance(stmt, ast.Assign):
+            return self._assign(stmt)
+        if isinstance(stmt, ast.VarDecl):
+            return self._declare(stmt)
+        if isinstance(stmt, ast.If):
+            if self._condition(stmt.cond, "the condition of 'if'"):
+                return self._exec(stmt.then)
+            return self._exec(stmt.else_) if stmt.else_ is not None else None
+        if isinstance(stmt, ast.While):
+            return self._loop(stmt, None, stmt.cond, None, stmt.body)
+        if isinstance(stmt, ast.For):
+            return self._loop(stmt, stmt.init, stmt.cond, stmt.step, stmt.body)
+        if isinstance(stmt, ast.Block):
+            for s in stmt.body:
+                self._exec(s)
+            return None
+        if isinstance(stmt, ast.Break):
+            raise _Break()
+        if isinstance(stmt, ast.Try):
+            try:
+                return self._exec(stmt.body)
+            except ScriptError:
+                return self._exec(stmt.handler) if stmt.handler is not None else None
+        raise self._err(stmt, f"cannot execute {type(stmt).__name__}")
+
+    def _loop(self, node: ast.Node, init: ast.Node | None, cond: ast.Node | None,
+              step: ast.Node | None, body: ast.Node) -> None:
+        if init is not None:
+            self._exec(init)
+        count = 0
+        while cond is None or self._condition(cond, "the loop condition"):
+            count += 1
+            if count > self.max_iterations:
+                raise self._err(node, f"loop ran more than {self.max_iterations} iterations "
+                                      "(an endless loop?)")
+            try:
+                self._exec(body)
+            except _Break:
+                return
+            if step is not None:
+                self._exec(step)
+
+    def _expr_statement(self, stmt: ast.Node, expr: ast.Node) -> Any:
+        """A call statement returning exactly False fails, as in the Orocos deployer."""
+        if isinstance(expr, ast.Call):
+            func = self._resolve(expr.func)
+            args = [values.copy_value(self._eval(a)) for a in expr.args]
+        elif isinstance(expr, (ast.Name, ast.Attr)):
+            func, args = self._resolve(expr), []
+        else:
+            return self._eval(expr)
+        if not isinstance(func, CALLABLES):
+            if isinstance(expr, ast.Call):
+                raise self._err(expr, f"{ast.dotted(expr.func)} is {kind_of(func)}, not an operation")
+            return self._as_value(func, expr)
+        target = func.component
+        if isinstance(getattr(target, "last_error", None), str):
+            target.last_error = ""  # so a stale reason is never reported for this call
+        result = self._invoke(expr, func, args)
+        if result is False or (isinstance(result, np.bool_) and not result):
+            path = ast.dotted(expr.func if isinstance(expr, ast.Call) else expr)
+            message = f"{path}({'...' if args else ''}) failed"
+            reason = getattr(target, "last_error", "")
+            raise self._err(stmt, f"{message}: {reason}" if isinstance(reason, str) and reason else message)
+        return result
+
+    def _declare(self, stmt: ast.VarDecl) -> Any:
+        what = f"variable '{stmt.name}'"
+        if stmt.args is not None:
+            args = [self._eval(a) for a in stmt.args]
+            ctor = {"array": "array", "ints": "ints", "strings": "strings",
+                    "ConnPolicy": "ConnPolicy"}.get(values.TYPE_NAMES[stmt.type])
+            if ctor is not None:
+                value = self._invoke(stmt, self.builtins[ctor], args)
+            elif len(args) == 1:
+                value = values.convert(stmt.type, args[0], what)
+            else:
+                raise self._err(stmt, f"var {stmt.type} {stmt.name}(...) takes one value, got {len(args)}")
+        elif stmt.init is not None:
+            value = values.convert(stmt.type, self._eval(stmt.init), what)
+        else:
+            value = values.default(stmt.type)
+        scope = self._frames[-1].scope
+        scope[stmt.name] = value
+        scope.types[stmt.name] = values.TYPE_NAMES[stmt.type]
+        if stmt.const:
+            scope.consts.add(stmt.name)
+        else:
+            scope.consts.discard(stmt.name)
+        return value
+
+    def _assign(self, stmt: ast.Assign) -> Any:
+        value = self._eval(stmt.value)
+        target = stmt.target
+        if isinstance(target, ast.Name):
+            return self._assign_variable(target, value)
+        if isinstance(target, ast.Attr):
+            return self._assign_member(target, value)
+        return self._assign_element(target, value)
+
+    def _assign_variable(self, target: ast.Name, value: Any) -> Any:
+        scope, name = self._frames[-1].scope, target.name
+        if name not in scope:
+            if name in values.CONSTANTS or name in self.builtins:
+                raise self._err(target, f"cannot assign to '{name}': it is a constant")
+            raise self._err(target, f"unknown variable '{name}'{suggest(name, scope)}: "
+                                    f"declare it first with 'var TYPE {name} = ...'")
+        if name in scope.consts:
+            raise self._err(target, f"cannot assign to constant '{name}'")
+        type_name = scope.types.get(name) or values.type_of(scope[name])
+        if type_name in values.TYPE_NAMES:
+            value = values.convert(type_name, value, f"variable '{name}'")
+        scope[name] = value
+        return value
+
+    def _assign_member(self, target: ast.Attr, value: Any) -> Any:
+        parent = self._resolve(target.obj)
+        if isinstance(parent, Service):
+            try:
+                obj = property_of(parent, target.name)
+            except DeployerError as exc:
+                raise self._err(target, str(exc)) from None
+            if not isinstance(obj, PropertySlot):
+                raise self._err(target, f"cannot assign to {ast.dotted(target)}: it is "
+                                        f"{kind_of(obj)}, not a property")
+            obj.set(values.copy_value(value))
+            return value
+        if isinstance(parent, PropertySlot):
+            raise self._err(target, f"cannot assign to a field of {kind_of(parent)}")
+        parent = self._as_value(parent, target.obj)
+        if not (dataclasses.is_dataclass(parent) and not isinstance(parent, type)):
+            raise self._err(target, f"cannot assign to {ast.dotted(target)}: "
+                                    f"{describe(parent)} has no fields")
+        old = self._lookup(target, parent, target.name)
+        what = f"field {ast.dotted(target)}"
+        kind = values.type_of(old)
+        scalar = kind in ("double", "int", "bool", "string", "array", "ConnPolicy")
+        new = values.convert(kind, value, what) if scalar else values.copy_value(value)
+        setattr(parent, target.name, new)
+        return new
+
+    def _assign_element(self, target: ast.Index, value: Any) -> Any:
+        holder = self._resolve(target.obj)
+        container = holder.get() if isinstance(holder, PropertySlot) else self._as_value(holder, target.obj)
+        if isinstance(holder, PropertySlot):
+            container = values.copy_value(container)  # set() below validates the whole value
+        index = self._index(target, container)
+        what = f"element {ast.dotted(target.obj)}[{index}]"
+        if isinstance(container, np.ndarray):
+            container[index] = coerce("double", value, what)
+        elif isinstance(container, list):
+            kind = "string" if all(isinstance(v, str) for v in container) else "int"
+            container[index] = coerce(kind, value, what)
+        else:
+            raise self._err(target, f"cannot assign to an element of {describe(container)}")
+        if isinstance(holder, PropertySlot):
+            holder.set(container)
+        return value
+

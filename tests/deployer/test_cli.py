@@ -1,0 +1,146 @@
+"""The deployer command end to end: scripts, overrides, timed statements, recording, errors."""
+import csv
+import subprocess
+import sys
+import textwrap
+
+import pytest
+
+from deployer.cli import main
+
+HEAD = 'import("user_components")\nrequire("print")\n'
+
+
+def script(tmp_path, body, name="s.ops"):
+    p = tmp_path / name
+    p.write_text(HEAD + textwrap.dedent(body))
+    return str(p)
+
+
+CHAIN = """
+loadComponent("Ramp", "USER::Ramp")
+setActivity("Ramp", 0.001, HighestPriority, ORO_SCHED_RT)
+Ramp.slope = array(2.0)
+loadComponent("Sink", "USER::Sink")
+setActivity("Sink", 0.0, HighestPriority, ORO_SCHED_RT)
+Ramp.configure
+Sink.configure()
+connect("Sink.in", "Ramp.out", ConnPolicy())
+Ramp.start(); Sink.start();;
+"""
+
+
+def test_runs_a_chain_for_a_duration(tmp_path, capsys):
+    assert main([script(tmp_path, CHAIN), "--duration", "0.01", "--quiet"]) == 0
+
+
+def test_set_overrides_the_script_and_record_writes_csv(tmp_path):
+    log = tmp_path / "log.csv"
+    assert main([script(tmp_path, CHAIN), "--duration", "0.005", "--quiet", "--set", "Ramp.slope=[3.0]",
+                 "--record", str(log), "--ports", "Ramp.out"]) == 0
+    rows = list(csv.reader(open(log)))
+    assert rows[0] == ["time", "Ramp.out[0]"]
+    assert [float(v) for v in rows[-1]] == pytest.approx([0.004, 0.012])
+
+
+def test_at_runs_a_statement_at_a_simulated_time(tmp_path, capsys):
+    body = CHAIN + 'waitForInterrupt()\nprint.ln("slope ", Ramp.slope[0])\n'
+    assert main([script(tmp_path, body), "--duration", "0.01", "--quiet", "--at", "0.005", "Ramp.scale(10.0)"]) == 0
+    assert "slope 20" in capsys.readouterr().out
+
+
+def test_finish_request_ends_the_run(tmp_path, capsys):
+    body = CHAIN + "Ramp.stop_at = 0.02\nwaitForInterrupt()\nprint.ln(\"t done\")\n"
+    assert main([script(tmp_path, body), "--quiet"]) == 0
+    assert "t done" in capsys.readouterr().out
+
+
+def test_scripts_share_components_and_os_variables(tmp_path, capsys):
+    a = script(tmp_path, 'loadService("HARDWARE", "os")\nos.setenv("WHO", "first")\n'
+               'loadComponent("Ramp", "USER::Ramp")\n', "a.ops")
+    b = script(tmp_path, 'print.ln(os.getenv("WHO"), " ", Ramp.getState())\n', "b.ops")
+    assert main(["-s", a, "-s", b, "--DeployerName", "HARDWARE", "--quiet"]) == 0
+    assert "first PreOperational" in capsys.readouterr().out
+
+
+def test_unknown_type_is_named_with_suggestion(tmp_path, capsys):
+    p = script(tmp_path, 'loadComponent("R", "USER::Rmap")\n')
+    assert main([p]) == 2
+    err = capsys.readouterr().err
+    assert "s.ops:3:1:" in err and "USER::Rmap" in err and "did you mean: USER::Ramp" in err
+
+
+def test_unknown_port_and_property_are_named(tmp_path, capsys):
+    p = script(tmp_path, CHAIN.replace('"Sink.in"', '"Sink.inn"'))
+    assert main([p]) == 2
+    assert "Sink has no port 'inn' (did you mean: in?)" in capsys.readouterr().err
+    p = script(tmp_path, 'loadComponent("Ramp", "USER::Ramp")\nRamp.slop = array(1.0)\n')
+    assert main([p]) == 2
+    assert "slope" in capsys.readouterr().err
+
+
+def test_wrong_property_type_is_refused(tmp_path, capsys):
+    p = script(tmp_path, 'loadComponent("Ramp", "USER::Ramp")\nRamp.stop_at = "soon"\n')
+    assert main([p]) == 2
+    assert "Ramp.stop_at expects double, got string 'soon'" in capsys.readouterr().err
+
+
+def test_failing_start_names_component_and_reason(tmp_path, capsys):
+    p = script(tmp_path, 'loadComponent("Sink", "USER::Sink")\nSink.configure()\nSink.start()\n')
+    assert main([p]) == 2
+    err = capsys.readouterr().err
+    assert "s.ops:5:1:" in err and "Sink: input 'in' is not connected" in err
+
+
+def test_type_mismatch_at_connect(tmp_path, capsys):
+    body = CHAIN.replace('connect("Sink.in", "Ramp.out"', 'connect("Sink.twist", "Ramp.out"')
+    assert main([script(tmp_path, body)]) == 2
+    assert "types differ" in capsys.readouterr().err
+
+
+def test_topic_stream_between_components(tmp_path, capsys):
+    body = """
+    loadComponent("Src", "USER::TwistSource")
+    setActivity("Src", 0.001, LowestPriority, ORO_SCHED_OTHER)
+    loadComponent("Sink", "USER::Sink")
+    Src.configure(); Sink.configure()
+    stream("Src.out", ros.topic("/cmd_vel"))
+    stream("Sink.twist", ros.topic("/cmd_vel"))
+    Src.start()
+    waitForInterrupt()
+    print.ln("vx ", Sink.twist.read().linear.x)
+    """
+    assert main([script(tmp_path, body), "--duration", "0.003", "--quiet"]) == 0
+    assert "vx 0.5" in capsys.readouterr().out
+
+
+def test_component_failure_is_reported_rest_keeps_running(tmp_path, capsys):
+    body = CHAIN + """
+    loadComponent("B", "USER::Broken")
+    setActivity("B", 0.001, LowestPriority, ORO_SCHED_OTHER)
+    B.configure(); B.start()
+    waitForInterrupt()
+    print.ln("sink is ", Sink.getState())
+    """
+    log = tmp_path / "log.csv"
+    status = main([script(tmp_path, body), "--duration", "0.01", "--quiet", "--record", str(log),
+                   "--ports", "B.out,Ramp.out"])
+    captured = capsys.readouterr()
+    assert status == 1
+    assert "component B failed at t=0.0020 s" in captured.err and "sensor unplugged" in captured.err
+    rows = list(csv.reader(open(log)))
+    assert len(rows) == 11 and float(rows[-1][1]) == 3.0  # the last sample before the fault is kept
+
+
+def test_no_traceback_without_debug(tmp_path):
+    p = script(tmp_path, 'loadComponent("R", "USER::Ramp"\n')
+    r = subprocess.run([sys.executable, "-m", "deployer.cli", p], capture_output=True, text=True,
+                       cwd=str(tmp_path))
+    assert r.returncode == 2
+    assert "Traceback" not in r.stderr and "s.ops:3:" in r.stderr and "^" in r.stderr
+
+
+def test_help():
+    with pytest.raises(SystemExit) as e:
+        main(["--help"])
+    assert e.value.code == 0
