@@ -1,2 +1,2 @@
 """Signal recording components."""
-from . import tracing  # noqa: F401
+from . import statistics, tracing  # noqa: F401

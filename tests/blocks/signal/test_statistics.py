@@ -1,0 +1,43 @@
+"""Signal::Statistics: the thesis's figures of merit, NaN handling, transient skip."""
+import numpy as np
+
+from blocks.signal.statistics import Statistics
+from harness import Harness
+
+
+def test_figures_of_merit_match_numpy():
+    rng = np.random.default_rng(1)
+    data = rng.normal(size=(50, 3))
+    h = Harness(Statistics, {"vector_size": 3})
+    for row in data:
+        h.feed("in", row)
+        h.step()
+    c = h.comp
+    assert c.count == 50
+    np.testing.assert_allclose(c.norm2, np.linalg.norm(data, axis=0), rtol=1e-12)
+    np.testing.assert_allclose(c.rms, np.sqrt((data ** 2).mean(axis=0)), rtol=1e-12)
+    np.testing.assert_allclose(c.maximum, np.abs(data).max(axis=0))
+    np.testing.assert_allclose(c.mean, data.mean(axis=0), rtol=1e-12)
+
+
+def test_nan_and_wrong_size_are_counted_not_accumulated():
+    h = Harness(Statistics, {"vector_size": 2})
+    for x in ([1.0, 2.0], [np.nan, 0.0], [1.0, 2.0, 3.0], [1.0, -2.0]):
+        h.feed("in", np.array(x))
+        h.step()
+    assert h.comp.count == 2 and h.comp.nan_count == 2
+    assert h.comp.maximum.tolist() == [1.0, 2.0]
+
+
+def test_skip_time_ignores_the_transient():
+    h = Harness(Statistics, {"vector_size": 1, "skip_time": 0.002})
+    for k in range(5):
+        h.feed("in", np.array([100.0 if k < 2 else 1.0]))
+        h.step()
+    assert h.comp.count == 3 and h.comp.maximum[0] == 1.0
+
+
+def test_bad_size_refuses_configure():
+    h = Harness(Statistics, {"vector_size": 0})
+    assert not h.configured
+    assert "vector_size must be positive, got 0" in h.comp.last_error
