@@ -35,6 +35,14 @@ class TaskContext(Service):
     #: may close a feedback loop.
     feedthrough: ClassVar[bool] = True
 
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        for attr, decl in vars(cls).items():
+            if isinstance(decl, (Property, Decl)) and callable(getattr(TaskContext, attr, None)):
+                raise TypeError(
+                    f"{cls.__name__}.{attr}: a declaration may not take the name of TaskContext.{attr}; "
+                    f"call the attribute {attr}_ and pass name=\"{attr}\"")
+
     def __init__(self, name: str) -> None:
         super().__init__(name, self)
         self.state = State.Init

@@ -1,0 +1,21 @@
+"""FILTERS::FirstOrderLowPass: one first-order low-pass per element (not in the TU/e library)."""
+from __future__ import annotations
+
+import numpy as np
+
+from deployer.core import Property, component
+
+from . import checks
+from .discretise import Prototype, low_pass_1
+from .lti_filter import LtiFilter
+
+
+@component("FILTERS::FirstOrderLowPass")
+class FirstOrderLowPass(LtiFilter):
+    """First-order low-pass per element, H = 1/(s/w + 1), prewarped at the pole."""
+
+    pole_frequency = Property("array", [], "pole (cut-off) frequency per element", unit="Hz")
+
+    def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
+        f = checks.frequencies(self, "pole_frequency", n, ts)
+        return low_pass_1(f), {"pole_frequency": f}
