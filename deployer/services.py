@@ -17,17 +17,7 @@ if TYPE_CHECKING:
 ROS_TRANSPORT = 3  # the transport id rtt_roscomm uses
 
 
-def _fmt(v: Any) -> str:
-    """Format a value the way Orocos' print.ln does (doubles without trailing zeros)."""
-    if isinstance(v, bool):
-        return "true" if v else "false"
-    if isinstance(v, float):
-        return f"{v:g}"
-    if hasattr(v, "tolist"):
-        v = v.tolist()
-    if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
-    return str(v)
+from .script.values import to_string as _fmt  # the scripts' own number formatting
 
 
 def os_service(owner: TaskContext, deployer: "Deployer") -> Service:

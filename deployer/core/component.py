@@ -138,7 +138,8 @@ class TaskContext(Service):
     def _check(self, transition: str) -> bool:
         if self.state in ALLOWED[transition]:
             return True
-        log.warning("%s: cannot %s from state %s", self.name, transition, self.state.name)
+        self.last_error = f"cannot {transition} from state {self.state.name}"
+        log.warning("%s: %s", self.name, self.last_error)
         return False
 
     def _guarded(self, hook: Any, transition: str) -> bool:

@@ -1,22 +1,24 @@
-"""Expression evaluation: values, name resolution and calls (the interpreter's base)."""
+"""Expression evaluation: values, name resolution, calls and assignment (the interpreter's base)."""
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Callable
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from deployer.core.errors import DeployerError, LookupFailed
-from deployer.core.properties import PropertySlot, describe
+from deployer.core.errors import DeployerError, LookupFailed, suggest
+from deployer.core.properties import PropertySlot, coerce, describe
+from deployer.core.service import Service
 
 from . import ast, values
 from .errors import ScriptError
-from .resolve import CALLABLES, Bound, Method, first_segment, kind_of, member
+from .resolve import CALLABLES, Bound, Method, first_segment, kind_of, member, property_of
 
 if TYPE_CHECKING:
     from deployer.core.component import TaskContext
 
-    from .interpreter import _Frame
+    from .interpreter import Scope, _Frame
 
 
 class Evaluator:
@@ -41,6 +43,75 @@ class Evaluator:
             return values.as_bool(value, what)
         except DeployerError as exc:
             raise self._err(node, str(exc)) from None
+
+    # -- assignments ----------------------------------------------------------------
+    def _assign(self, stmt: ast.Assign) -> Any:
+        value = self._eval(stmt.value)
+        target = stmt.target
+        if isinstance(target, ast.Name):
+            return self._assign_variable(target, value)
+        if isinstance(target, ast.Attr):
+            return self._assign_member(target, value)
+        return self._assign_element(target, value)
+
+    def _assign_variable(self, target: ast.Name, value: Any) -> Any:
+        scope, name = self._frames[-1].scope, target.name
+        if name not in scope:
+            if name in values.CONSTANTS or name in self.builtins:
+                raise self._err(target, f"cannot assign to '{name}': it is a constant")
+            raise self._err(target, f"unknown variable '{name}'{suggest(name, scope)}: "
+                                    f"declare it first with 'var TYPE {name} = ...'")
+        if name in scope.consts:
+            raise self._err(target, f"cannot assign to constant '{name}'")
+        type_name = scope.types.get(name) or values.type_of(scope[name])
+        if type_name in values.TYPE_NAMES:
+            value = values.convert(type_name, value, f"variable '{name}'")
+        scope[name] = value
+        return value
+
+    def _assign_member(self, target: ast.Attr, value: Any) -> Any:
+        parent = self._resolve(target.obj)
+        if isinstance(parent, Service):
+            try:
+                obj = property_of(parent, target.name)
+            except DeployerError as exc:
+                raise self._err(target, str(exc)) from None
+            if not isinstance(obj, PropertySlot):
+                raise self._err(target, f"cannot assign to {ast.dotted(target)}: it is "
+                                        f"{kind_of(obj)}, not a property")
+            obj.set(values.copy_value(value))
+            return value
+        if isinstance(parent, PropertySlot):
+            raise self._err(target, f"cannot assign to a field of {kind_of(parent)}")
+        parent = self._as_value(parent, target.obj)
+        if not (dataclasses.is_dataclass(parent) and not isinstance(parent, type)):
+            raise self._err(target, f"cannot assign to {ast.dotted(target)}: "
+                                    f"{describe(parent)} has no fields")
+        old = self._lookup(target, parent, target.name)
+        what = f"field {ast.dotted(target)}"
+        kind = values.type_of(old)
+        scalar = kind in ("double", "int", "bool", "string", "array", "ConnPolicy")
+        new = values.convert(kind, value, what) if scalar else values.copy_value(value)
+        setattr(parent, target.name, new)
+        return new
+
+    def _assign_element(self, target: ast.Index, value: Any) -> Any:
+        holder = self._resolve(target.obj)
+        container = holder.get() if isinstance(holder, PropertySlot) else self._as_value(holder, target.obj)
+        if isinstance(holder, PropertySlot):
+            container = values.copy_value(container)  # set() below validates the whole value
+        index = self._index(target, container)
+        what = f"element {ast.dotted(target.obj)}[{index}]"
+        if isinstance(container, np.ndarray):
+            container[index] = coerce("double", value, what)
+        elif isinstance(container, list):
+            kind = "string" if all(isinstance(v, str) for v in container) else "int"
+            container[index] = coerce(kind, value, what)
+        else:
+            raise self._err(target, f"cannot assign to an element of {describe(container)}")
+        if isinstance(holder, PropertySlot):
+            holder.set(container)
+        return value
 
     # -- expressions -------------------------------------------------------------------
     def _eval(self, node: ast.Node) -> Any:

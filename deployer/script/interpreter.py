@@ -9,15 +9,14 @@ from typing import Any
 import numpy as np
 
 from deployer.core.component import TaskContext
-from deployer.core.errors import DeployerError, suggest
-from deployer.core.properties import PropertySlot, coerce, describe
-from deployer.core.service import Service
+from deployer.core.errors import DeployerError
+from deployer.core.properties import describe
 
 from . import ast, values
 from .errors import ScriptError, Source
 from .evaluate import Evaluator
 from .parser import parse
-from .resolve import CALLABLES, Method, kind_of, property_of
+from .resolve import CALLABLES, Method, kind_of
 
 
 class Scope(dict):
@@ -58,6 +57,7 @@ class Interpreter(Evaluator):
         #: The top-level scope: run_file, run_text and eval_statement share it.
         self.variables = Scope()
         self._frames: list[_Frame] = []
+        self._lenient: ast.Node | None = None  # the statement whose False is a value, not a failure
         self._run_script_fn = Method("runScript", self._run_script, 1, 1, usage="runScript(path)")
         self.builtins: dict[str, Any] = {
             "runScript": self._run_script_fn,
@@ -92,19 +92,28 @@ class Interpreter(Evaluator):
         self._run(text, filename, Scope() if fresh_scope else self.variables, directory)
 
     def eval_statement(self, text: str, filename: str = "<console>") -> Any:
-        """Run one statement or expression in the top-level scope and return its value."""
-        return self._run(text, filename, self.variables, Path("."))
+        """Run one statement or expression in the top-level scope and return its value.
+
+        The last statement's value is returned even when it is False (the console shows
+        it); a False call statement before it fails as in a script.
+        """
+        return self._run(text, filename, self.variables, Path("."), lenient_last=True)
 
     # -- running -----------------------------------------------------------------------
-    def _run(self, text: str, filename: str, scope: Scope, directory: Path) -> Any:
+    def _run(self, text: str, filename: str, scope: Scope, directory: Path,
+             lenient_last: bool = False) -> Any:
         program = parse(text, filename)
         self._frames.append(_Frame(Source(filename, text), scope, directory))
+        saved = self._lenient
+        if lenient_last and program.body:
+            self._lenient = program.body[-1]
         try:
             result = None
             for stmt in program.body:
                 result = self._exec(stmt)
             return result
         finally:
+            self._lenient = saved
             self._frames.pop()
 
     def _run_script(self, path: Any) -> bool:
@@ -208,7 +217,8 @@ class Interpreter(Evaluator):
         if isinstance(getattr(target, "last_error", None), str):
             target.last_error = ""  # so a stale reason is never reported for this call
         result = self._invoke(expr, func, args)
-        if result is False or (isinstance(result, np.bool_) and not result):
+        failed = result is False or (isinstance(result, np.bool_) and not result)
+        if failed and stmt is not self._lenient:
             path = ast.dotted(expr.func if isinstance(expr, ast.Call) else expr)
             message = f"{path}({'...' if args else ''}) failed"
             reason = getattr(target, "last_error", "")
@@ -239,72 +249,3 @@ class Interpreter(Evaluator):
         else:
             scope.consts.discard(stmt.name)
         return value
-
-    def _assign(self, stmt: ast.Assign) -> Any:
-        value = self._eval(stmt.value)
-        target = stmt.target
-        if isinstance(target, ast.Name):
-            return self._assign_variable(target, value)
-        if isinstance(target, ast.Attr):
-            return self._assign_member(target, value)
-        return self._assign_element(target, value)
-
-    def _assign_variable(self, target: ast.Name, value: Any) -> Any:
-        scope, name = self._frames[-1].scope, target.name
-        if name not in scope:
-            if name in values.CONSTANTS or name in self.builtins:
-                raise self._err(target, f"cannot assign to '{name}': it is a constant")
-            raise self._err(target, f"unknown variable '{name}'{suggest(name, scope)}: "
-                                    f"declare it first with 'var TYPE {name} = ...'")
-        if name in scope.consts:
-            raise self._err(target, f"cannot assign to constant '{name}'")
-        type_name = scope.types.get(name) or values.type_of(scope[name])
-        if type_name in values.TYPE_NAMES:
-            value = values.convert(type_name, value, f"variable '{name}'")
-        scope[name] = value
-        return value
-
-    def _assign_member(self, target: ast.Attr, value: Any) -> Any:
-        parent = self._resolve(target.obj)
-        if isinstance(parent, Service):
-            try:
-                obj = property_of(parent, target.name)
-            except DeployerError as exc:
-                raise self._err(target, str(exc)) from None
-            if not isinstance(obj, PropertySlot):
-                raise self._err(target, f"cannot assign to {ast.dotted(target)}: it is "
-                                        f"{kind_of(obj)}, not a property")
-            obj.set(values.copy_value(value))
-            return value
-        if isinstance(parent, PropertySlot):
-            raise self._err(target, f"cannot assign to a field of {kind_of(parent)}")
-        parent = self._as_value(parent, target.obj)
-        if not (dataclasses.is_dataclass(parent) and not isinstance(parent, type)):
-            raise self._err(target, f"cannot assign to {ast.dotted(target)}: "
-                                    f"{describe(parent)} has no fields")
-        old = self._lookup(target, parent, target.name)
-        what = f"field {ast.dotted(target)}"
-        kind = values.type_of(old)
-        scalar = kind in ("double", "int", "bool", "string", "array", "ConnPolicy")
-        new = values.convert(kind, value, what) if scalar else values.copy_value(value)
-        setattr(parent, target.name, new)
-        return new
-
-    def _assign_element(self, target: ast.Index, value: Any) -> Any:
-        holder = self._resolve(target.obj)
-        container = holder.get() if isinstance(holder, PropertySlot) else self._as_value(holder, target.obj)
-        if isinstance(holder, PropertySlot):
-            container = values.copy_value(container)  # set() below validates the whole value
-        index = self._index(target, container)
-        what = f"element {ast.dotted(target.obj)}[{index}]"
-        if isinstance(container, np.ndarray):
-            container[index] = coerce("double", value, what)
-        elif isinstance(container, list):
-            kind = "string" if all(isinstance(v, str) for v in container) else "int"
-            container[index] = coerce(kind, value, what)
-        else:
-            raise self._err(target, f"cannot assign to an element of {describe(container)}")
-        if isinstance(holder, PropertySlot):
-            holder.set(container)
-        return value
-

@@ -1,0 +1,54 @@
+"""ROS::JointStateToDoubles: a sensor_msgs/JointState split into position, velocity, effort."""
+from __future__ import annotations
+
+import numpy as np
+
+from deployer.core import Input, NewData, Output, Property, TaskContext, component
+
+from ._once import OnceLog
+
+
+@component("ROS::JointStateToDoubles")
+class JointStateToDoubles(TaskContext):
+    """Split a JointState into three vectors of ``vector_size`` doubles.
+
+    A field left empty (ROS senders often fill only ``position``) is not written; a field
+    of another length, or with NaN/inf, is not written either and is logged once, so the
+    readers keep the last good value.
+    """
+
+    vector_size = Property("int", 1, "number of joints", unit="-")
+
+    in_ = Input("sensor_msgs/JointState", name="in", event=True, doc="joint state from ROS")
+    pos_out = Output("doubles", size="vector_size", doc="positions (rad or m)")
+    vel_out = Output("doubles", size="vector_size", doc="velocities (rad/s or m/s)")
+    eff_out = Output("doubles", size="vector_size", doc="efforts (Nm or N)")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self._once = OnceLog()
+
+    def start_hook(self) -> bool:
+        self.require(self.vector_size >= 1,
+                     f"{self.name}: property vector_size must be >= 1, got {self.vector_size}")
+        self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
+        self._once.reset()
+        return True
+
+    def update_hook(self) -> None:
+        status, msg = self.in_.read()
+        if status != NewData:
+            return
+        for field, port in (("position", self.pos_out), ("velocity", self.vel_out), ("effort", self.eff_out)):
+            values = np.asarray(getattr(msg, field, []), dtype=float).ravel()
+            if values.size == 0:
+                continue
+            if values.size != self.vector_size:
+                self._once.warning(f"size:{field}", f"{self.name}: JointState.{field} has {values.size} "
+                                   f"entries, vector_size is {self.vector_size}; not written")
+                continue
+            if not np.all(np.isfinite(values)):
+                self._once.warning(f"nan:{field}", f"{self.name}: JointState.{field} {values.tolist()} is "
+                                   "not finite; not written")
+                continue
+            port.write(values.copy())

@@ -1,0 +1,82 @@
+"""ROS::PublishOdometry: the base's odometry as nav_msgs/Odometry."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core.msgs import Odometry, Pose, Quaternion, Twist, Vector3
+
+from ._once import OnceLog
+
+
+@component("ROS::PublishOdometry")
+class PublishOdometry(TaskContext):
+    """Integrate the base's robot-frame displacement into a pose in the odometry frame.
+
+    ``pos`` is [x, y, phi] as the base script computes it from the wheel positions (the
+    pseudo-inverse kinematics applied to wheel angles): x and y are the integrals of the
+    robot-frame velocities, phi the heading. Each sample's change (dx, dy) is rotated by
+    the mid-step heading into the odometry frame. The pose starts at zero at start and
+    on ``reset`` (true); the twist is the robot-frame velocity, d(pos)/dt on the engine
+    clock.
+    """
+
+    base_link_frame = Property("string", "base_link", "child frame of the odometry (the robot)")
+    odom_frame = Property("string", "odom", "frame the pose is expressed in")
+
+    pos = Input("doubles", event=True, size=3, doc="[x, y, phi] (m, m, rad), robot-frame integrals")
+    reset = Input("bool", doc="true: pose back to zero")
+    odom = Output("nav_msgs/Odometry", doc="pose in odom_frame, twist in base_link_frame")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self._once = OnceLog()
+        self._clear()
+
+    def _clear(self) -> None:
+        self.x = self.y = self.phi = 0.0
+        self._prev: np.ndarray | None = None
+        self._prev_t = 0.0
+        self._twist = np.zeros(3)
+
+    def start_hook(self) -> bool:
+        self.require(self.pos.connected(), f"{self.name}: input port 'pos' is not connected")
+        self._clear()
+        self._once.reset()
+        return True
+
+    def update_hook(self) -> None:
+        rstatus, r = self.reset.read()
+        if rstatus == NewData and r:
+            self.x = self.y = self.phi = 0.0
+            self._twist = np.zeros(3)
+            self._prev = None  # the next sample is the new origin
+        status, p = self.pos.read()
+        if status != NewData:
+            return
+        p = np.asarray(p, dtype=float)
+        if p.shape != (3,) or not np.all(np.isfinite(p)):
+            # the pose holds; the next good sample continues from the last good one
+            self._once.warning("pos", f"{self.name}: pos {p.tolist()} is not 3 finite values; ignored")
+            return
+        now = self.time()
+        if self._prev is not None:
+            dx, dy, dphi = p - self._prev
+            mid = self.phi + 0.5 * dphi
+            c, s = math.cos(mid), math.sin(mid)
+            self.x += c * dx - s * dy
+            self.y += s * dx + c * dy
+            self.phi += dphi
+            dt = now - self._prev_t
+            if dt > 0:
+                self._twist = np.array([dx, dy, dphi]) / dt
+        self._prev, self._prev_t = p, now
+        half = 0.5 * self.phi
+        self.odom.write(Odometry(
+            frame_id=self.odom_frame, child_frame_id=self.base_link_frame, stamp=now,
+            pose=Pose(position=Vector3(self.x, self.y, 0.0),
+                      orientation=Quaternion(0.0, 0.0, math.sin(half), math.cos(half))),
+            twist=Twist(linear=Vector3(float(self._twist[0]), float(self._twist[1]), 0.0),
+                        angular=Vector3(0.0, 0.0, float(self._twist[2])))))

@@ -1,0 +1,92 @@
+"""SERGIOCUSTOM::TorsoFeedForward: gravity and friction feedforward of the trunk lead screw."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
+
+from . import torso_kinematics as tk
+from ._once import OnceLog
+
+# Identified on the robot (the real component's constants): gravity gain of the trunk
+# (kg m) plus its share of the arms' mass, lever to force, friction, force to volts.
+TRUNK_MASS_TERM = 2.7955
+ARMS_MASS_FACTOR = 0.47
+GRAVITY_TO_FORCE = 124.19
+FORCE_OFFSET = 91.9194
+COULOMB_FORCE = 394.8329
+FORCE_TO_VOLT = 0.00025156
+
+
+def trunk_force(l1: float, l2: float, v2: float, mass_arms: float) -> float:
+    """Lead-screw force (N) that holds the trunk at spindle lengths (l1, l2) moving at v2;
+    NaN when l2 is outside the trunk screw's geometry."""
+    q0, q1, q2 = tk.joint_angles(l1, l2)
+    sin_th = math.sin(float(tk.trunk_screw_angle(l2)))
+    if not sin_th > 1e-9:  # NaN outside the geometry; 0 with the screw along the trunk
+        return math.nan
+    gravity = (TRUNK_MASS_TERM + ARMS_MASS_FACTOR * mass_arms) * GRAVITY_TO_FORCE \
+        * math.cos(q2 + q0 - q1) / sin_th
+    return gravity + FORCE_OFFSET + COULOMB_FORCE * float(np.sign(v2))
+
+
+@component("SERGIOCUSTOM::TorsoFeedForward")
+class TorsoFeedForward(TaskContext):
+    """Feedforward voltage for the torso motors from the spindle references (legs: 0).
+
+    Trunk: ``th = acos((l2^2 - 0.1623)/(2*0.079*l2))``, ``F = (2.7955 + 0.47 m_arms) *
+    124.19 * cos(q2 + q0 - q1)/sin(th) + 91.9194 + 394.8329 sign(v2)`` N, output
+    ``F * 0.00025156`` V, with q from the spindle references.
+    """
+
+    mass_arms = Property("double", 0.0, "mass of the arms carried by the trunk", unit="kg")
+
+    ref_in = Input("doubles", event=True, size=2, doc="spindle length references [l1, l2] (m)")
+    vel_in = Input("doubles", size=2, doc="spindle velocity references [v1, v2] (m/s); zero if "
+                   "not connected")
+    ffw_out = Output("doubles", size=2, doc="feedforward [legs, trunk] (V)")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self._once = OnceLog()
+
+    def start_hook(self) -> bool:
+        self.require(math.isfinite(self.mass_arms) and self.mass_arms >= 0.0,
+                     f"{self.name}: property mass_arms must be a finite mass >= 0 kg, got {self.mass_arms}")
+        self.require(self.ref_in.connected(), f"{self.name}: input port 'ref_in' is not connected")
+        self._once.reset()
+        return True
+
+    def stop_hook(self) -> None:
+        self.ffw_out.write(np.zeros(2))
+
+    def update_hook(self) -> None:
+        status, ref = self.ref_in.read()
+        if status != NewData:
+            return
+        ref = np.asarray(ref, dtype=float)
+        v2 = 0.0
+        vstatus, vel = self.vel_in.read()
+        if vstatus != NoData:
+            vel = np.asarray(vel, dtype=float)
+            if vel.shape == (2,) and np.all(np.isfinite(vel)):
+                v2 = float(vel[1])
+            else:
+                self._once.warning("vel", f"{self.name}: vel_in {vel.tolist()} is not 2 finite values; "
+                                   "friction compensation uses v = 0")
+        # Bad references give no feedforward rather than a wild one: the feedback loop
+        # (and its safety) still holds the torso.
+        if ref.shape != (2,) or not np.all(np.isfinite(ref)):
+            self._once.warning("ref", f"{self.name}: ref_in {ref.tolist()} is not 2 finite spindle "
+                               "lengths; writing zero feedforward")
+            self.ffw_out.write(np.zeros(2))
+            return
+        force = trunk_force(float(ref[0]), float(ref[1]), v2, self.mass_arms)
+        if not math.isfinite(force):
+            self._once.warning("geom", f"{self.name}: trunk spindle reference {ref[1]:.6g} m is outside "
+                               "the lead screw's geometry; writing zero feedforward")
+            self.ffw_out.write(np.zeros(2))
+            return
+        self.ffw_out.write(np.array([0.0, force * FORCE_TO_VOLT]))

@@ -1,0 +1,85 @@
+"""SERGIOCUSTOM::TorsoFeedForward: trunk gravity and friction feedforward in volts."""
+import logging
+import math
+
+import numpy as np
+import pytest
+
+from deployer.core import State
+from harness import Harness
+from sergio.custom.torso_feed_forward import TorsoFeedForward
+
+REF = np.array([0.33, 0.41])
+
+
+def by_hand(l1: float, l2: float, v2: float, m_arms: float) -> float:
+    """The contract's formula, written out independently of the component."""
+    q0 = math.acos((l1 ** 2 - 0.150052) / -0.115090) - 0.614223
+    q2 = math.acos((l2 ** 2 - 0.174737) / -0.064849) + 0.205912
+    x1_sq = 0.171033 - 0.107369 * math.cos(q0 + 0.756629)
+    x1 = math.sqrt(x1_sq)
+    q1 = 2.913677 - math.acos((-0.133132 - x1_sq) / (-0.779956 * x1)) \
+        - math.acos((0.132722 - x1_sq) / (-0.155586 * x1))
+    th = math.acos((l2 ** 2 - 0.1623) / (2 * 0.079 * l2))
+    sign = (v2 > 0) - (v2 < 0)
+    force = (2.7955 + 0.47 * m_arms) * 124.19 * math.cos(q2 + q0 - q1) / math.sin(th) \
+        + 91.9194 + 394.8329 * sign
+    return force * 0.00025156
+
+
+@pytest.mark.parametrize("v2, m_arms, golden", [(0.01, 10.0, 0.242758), (0.0, 0.0, 0.067994),
+                                                (-0.004, 0.0, -0.031330)])
+def test_trunk_feedforward_against_a_hand_computation(v2, m_arms, golden):
+    h = Harness(TorsoFeedForward, {"mass_arms": m_arms})
+    h.feed("vel_in", np.array([0.0, v2]))
+    h.feed("ref_in", REF)
+    h.step()
+    out = h.output("ffw_out")
+    assert out[0] == 0.0  # legs: no feedforward
+    assert out[1] == pytest.approx(by_hand(*REF, v2, m_arms), rel=1e-12)
+    assert out[1] == pytest.approx(golden, abs=1e-6)
+
+
+def test_without_velocity_the_friction_term_is_off():
+    h = Harness(TorsoFeedForward, start=False)
+    h.comp.vel_in.disconnect()
+    assert h.comp.start()
+    h.feed("ref_in", REF)
+    h.step()
+    assert h.output("ffw_out")[1] == pytest.approx(by_hand(*REF, 0.0, 0.0))
+
+
+def test_runs_on_ref_in_only():
+    h = Harness(TorsoFeedForward)
+    h.feed("vel_in", np.array([0.0, 0.01]))
+    h.step(3)
+    assert h.outputs("ffw_out") == []
+
+
+def test_bad_references_give_zero_feedforward_logged_once(caplog):
+    h = Harness(TorsoFeedForward)
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        for ref in ([0.33, math.nan], [0.33, math.nan], [0.33, 0.30]):  # 0.30 m: no such trunk geometry
+            h.feed("ref_in", np.array(ref))
+            h.step()
+    for out in h.outputs("ffw_out"):
+        np.testing.assert_array_equal(out, [0.0, 0.0])
+    assert len(caplog.records) == 2
+
+
+def test_stop_writes_zero():
+    h = Harness(TorsoFeedForward)
+    h.feed("ref_in", REF)
+    h.step()
+    h.comp.stop()
+    np.testing.assert_array_equal(h.output("ffw_out"), [0.0, 0.0])
+
+
+def test_negative_mass_and_missing_reference_refuse_start():
+    h = Harness(TorsoFeedForward, {"mass_arms": -2.0})
+    assert not h.started and h.comp.state == State.Stopped
+    assert "uut" in h.comp.last_error and "mass_arms" in h.comp.last_error and "-2.0" in h.comp.last_error
+    h = Harness(TorsoFeedForward, start=False)
+    h.comp.ref_in.disconnect()
+    assert not h.comp.start()
+    assert "ref_in" in h.comp.last_error

@@ -1,0 +1,94 @@
+"""sergio.custom.torso_kinematics: the torso's angle <-> length relations."""
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from sergio.custom import torso_kinematics as tk
+
+Q0 = np.linspace(tk.Q0_MIN, tk.Q0_MAX, 201)
+Q2 = np.linspace(tk.Q2_MIN, tk.Q2_MAX, 201)
+# the spindle limits of SERGIO's torso script (tue-interfaces.md)
+L_MIN, L_MAX = (0.259, 0.360), (0.394, 0.456)
+
+
+def test_constants_are_the_robots():
+    assert (tk.C1, tk.C2, tk.C3, tk.C4, tk.C5, tk.C6, tk.C7) == (
+        0.150052, -0.115090, 0.614223, 0.174737, -0.064849, 0.205912, 0.171033)
+    assert (tk.C8, tk.C9, tk.C10, tk.C11, tk.C12, tk.C13, tk.C14) == (
+        0.107369, 0.756629, -0.133132, -0.779956, 0.132722, -0.155586, 2.913677)
+    assert (tk.Q0_MIN, tk.Q0_MAX, tk.Q2_MIN, tk.Q2_MAX) == (-0.614223, 2.527369, 0.205912, 3.347504)
+
+
+def test_spindle_lengths_match_the_formulas():
+    for q0, q2 in [(0.3, 1.2), (0.9, 2.0), (-0.2, 0.5)]:
+        l1, l2 = tk.spindle_lengths(q0, q2)
+        assert l1 == pytest.approx(math.sqrt(0.150052 - 0.115090 * math.cos(q0 + 0.614223)))
+        assert l2 == pytest.approx(math.sqrt(0.174737 - 0.064849 * math.cos(q2 - 0.205912)))
+
+
+def test_forward_inverse_round_trip_over_the_joint_range():
+    l1, l2 = tk.spindle_lengths(Q0, Q2)
+    np.testing.assert_allclose(tk.ankle_angle(l1), Q0, atol=1e-7)
+    np.testing.assert_allclose(tk.hip_angle(l2), Q2, atol=1e-7)
+    L1 = np.linspace(tk.L1_MIN, tk.L1_MAX, 201)
+    L2 = np.linspace(tk.L2_MIN, tk.L2_MAX, 201)
+    np.testing.assert_allclose(tk.spindle_lengths(tk.ankle_angle(L1), tk.hip_angle(L2)), [L1, L2], atol=1e-12)
+
+
+def test_the_robots_spindle_limits_lie_inside_the_geometry():
+    assert tk.L1_MIN < L_MIN[0] < L_MAX[0] < tk.L1_MAX
+    assert tk.L2_MIN < L_MIN[1] < L_MAX[1] < tk.L2_MAX
+
+
+def test_angles_are_clamped_and_lengths_saturate():
+    assert tk.leg_spindle_length(-5.0) == tk.leg_spindle_length(tk.Q0_MIN)
+    assert tk.trunk_spindle_length(9.0) == tk.trunk_spindle_length(tk.Q2_MAX)
+    assert tk.leg_spindle_length(tk.Q0_MIN) == pytest.approx(math.sqrt(tk.C1 + tk.C2))
+    assert tk.ankle_angle(0.01) == pytest.approx(tk.Q0_MIN)
+    assert tk.hip_angle(1.0) == pytest.approx(tk.Q2_MAX)
+
+
+def test_knee_is_about_twice_the_ankle_over_the_working_range():
+    q0 = tk.ankle_angle(np.linspace(L_MIN[0], L_MAX[0], 50))
+    q1 = tk.knee_angle(q0)
+    ratio = np.diff(q1) / np.diff(q0)
+    assert np.all(ratio > 1.5) and np.all(ratio < 3.0)  # thesis 3.6.1: about 1 : 2
+    x1_sq = 0.171033 - 0.107369 * np.cos(q0 + 0.756629)
+    x1 = np.sqrt(x1_sq)
+    by_hand = 2.913677 - np.arccos((-0.133132 - x1_sq) / (-0.779956 * x1)) \
+        - np.arccos((0.132722 - x1_sq) / (-0.155586 * x1))
+    np.testing.assert_allclose(q1, by_hand, rtol=1e-12)
+
+
+def test_knee_stays_finite_outside_the_four_bar_range():
+    assert np.all(np.isfinite(tk.knee_angle(Q0)))
+
+
+def test_gas_spring_round_trip_and_impossible_lengths():
+    q0 = Q0[Q0 <= math.pi - tk.C9]  # where the gas spring's cosine argument spans [0, pi]
+    q2 = Q2[Q2 >= tk.GS2_OFFSET]
+    np.testing.assert_allclose(tk.ankle_from_gas_spring(tk.leg_gas_spring_length(q0)), q0, atol=1e-7)
+    np.testing.assert_allclose(tk.hip_from_gas_spring(tk.trunk_gas_spring_length(q2)), q2, atol=1e-7)
+    assert math.isnan(tk.ankle_from_gas_spring(0.9)) and math.isnan(tk.hip_from_gas_spring(0.1))
+
+
+@given(q0=st.floats(0.15, 1.0), q2=st.floats(1.0, 2.3))
+@settings(max_examples=60, deadline=None)
+def test_calliper_values_round_trip(q0, q2):
+    offsets = np.array([-0.22986, -0.22312])  # SERGIO's, board order (trunk, leg)
+    values = tk.calliper_values(q0, q2, offsets)
+    assert np.all((values >= 0) & (values < tk.CALLIPER_WRAP))
+    x_leg, x_trunk = tk.gas_springs_from_callipers(values, offsets)
+    assert tk.ankle_from_gas_spring(x_leg) == pytest.approx(q0, abs=1e-9)
+    assert tk.hip_from_gas_spring(x_trunk) == pytest.approx(q2, abs=1e-9)
+
+
+def test_calliper_wrap_and_swap():
+    assert tk.unwrap_calliper(0.05) == pytest.approx(0.05 + 0.65536)
+    assert tk.unwrap_calliper(0.1) == 0.1
+    # values come [trunk, leg], each with its own offset
+    x_leg, x_trunk = tk.gas_springs_from_callipers(np.array([0.6, 0.02]), np.array([-0.2, -0.3]))
+    assert x_leg == pytest.approx(0.02 + 0.65536 - 0.3) and x_trunk == pytest.approx(0.6 - 0.2)
