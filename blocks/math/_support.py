@@ -1,0 +1,143 @@
+"""Run-time helpers shared by the sources and math families: sample checks and dynamic ports.
+
+Not a component: the family ``__init__`` does not need to import it.
+"""
+from __future__ import annotations
+
+import logging
+from typing import Any
+
+import numpy as np
+
+from deployer.core import InputPort, OutputPort, TaskContext
+from deployer.core.types import lookup_type
+
+log = logging.getLogger("deployer")
+
+
+class Complaints:
+    """Logs each distinct run-time data problem of one component once.
+
+    A component receiving bad data every tick at 1 kHz must not flood the log; one clear
+    message per problem (port and kind) is what an operator can act on. ``clear`` at start
+    so a restarted component reports again.
+    """
+
+    def __init__(self, comp: TaskContext) -> None:
+        self.comp = comp
+        self.seen: set[str] = set()
+
+    def once(self, key: str, message: str) -> None:
+        """Log ``message`` (prefixed with the component name) unless ``key`` was logged."""
+        if key not in self.seen:
+            self.seen.add(key)
+            log.error("%s: %s (reported once)", self.comp.name, message)
+
+    def clear(self) -> None:
+        """Forget what was reported."""
+        self.seen.clear()
+
+
+def checked_vector(complaints: Complaints, port: str, sample: Any, size: int) -> np.ndarray | None:
+    """``sample`` as a float vector of ``size`` finite values, or None (reported once) when
+    it has another size or holds NaN/inf: the caller skips such a sample."""
+    try:
+        x = np.asarray(sample, dtype=float)
+    except (TypeError, ValueError):
+        complaints.once(f"{port}:type", f"port {port} received a {type(sample).__name__}, "
+                        f"expected {size} doubles: sample skipped")
+        return None
+    if x.ndim != 1 or x.size != size:
+        complaints.once(f"{port}:size", f"port {port} received {x.size} values, expected "
+                        f"{size}: sample skipped")
+        return None
+    if not np.all(np.isfinite(x)):
+        complaints.once(f"{port}:nan", f"port {port} received a non-finite value {x.tolist()}: "
+                        "sample skipped")
+        return None
+    return x
+
+
+def size_error(comp: TaskContext, prop: str, value: Any, expected: int, size_prop: str) -> str:
+    """The standard message for an array property of the wrong length."""
+    return (f"{comp.name}: property {prop} has {len(value)} entries ({list(np.asarray(value).tolist())}), "
+            f"expected {expected} ({size_prop})")
+
+
+class DynamicInterface:
+    """Ports and properties whose number depends on properties, made in ``configure_hook``.
+
+    A second configure (from Stopped, without cleanup) keeps a port that is declared again
+    with the same type, direction and size, so its connections survive, and keeps a
+    property's value; anything no longer declared is removed. ``clear`` (in
+    ``cleanup_hook``) removes everything this helper made.
+    """
+
+    def __init__(self, comp: TaskContext) -> None:
+        self.comp = comp
+        self.ports: list[str] = []
+        self.props: list[str] = []
+        self._keep_ports: list[str] = []
+        self._keep_props: list[str] = []
+
+    def begin(self) -> None:
+        """Start a (re)declaration; call after the configure checks passed."""
+        self._keep_ports, self._keep_props = [], []
+
+    def input(self, name: str, type_name: str, event: bool = False, size: int | None = None,
+              doc: str = "") -> InputPort:
+        """Declare an input port."""
+        old = self.comp.ports.get(name)
+        canon = lookup_type(type_name).name
+        if (isinstance(old, InputPort) and name in self.ports and old.type == canon
+                and old.event == event and old.size == size):
+            port = old
+        else:
+            self.comp.remove_port(name)
+            port = self.comp.add_input(name, type_name, event=event, size=size, doc=doc)
+        self._keep_ports.append(name)
+        return port
+
+    def output(self, name: str, type_name: str, size: int | None = None, doc: str = "") -> OutputPort:
+        """Declare an output port."""
+        old = self.comp.ports.get(name)
+        canon = lookup_type(type_name).name
+        if isinstance(old, OutputPort) and name in self.ports and old.type == canon and old.size == size:
+            port = old
+        else:
+            self.comp.remove_port(name)
+            port = self.comp.add_output(name, type_name, size=size, doc=doc)
+        self._keep_ports.append(name)
+        return port
+
+    def property(self, name: str, type_name: str, default: Any = None, doc: str = "",
+                 unit: str = "") -> None:
+        """Declare a property (its value is ``comp.<name>``)."""
+        old = self.comp.properties.get(name)
+        if old is None or name not in self.props or old.type != type_name:
+            self.comp.add_property(name, type_name, default, doc, unit=unit)
+        self._keep_props.append(name)
+
+    def end(self) -> None:
+        """Remove what the previous configure made and this one did not declare."""
+        for name in self.ports:
+            if name not in self._keep_ports:
+                self.comp.remove_port(name)
+        for name in self.props:
+            if name not in self._keep_props:
+                self._drop_property(name)
+        self.ports, self.props = self._keep_ports, self._keep_props
+
+    def clear(self) -> None:
+        """Remove every dynamic port and property (``cleanup_hook``)."""
+        for name in self.ports:
+            self.comp.remove_port(name)
+        for name in self.props:
+            self._drop_property(name)
+        self.ports, self.props = [], []
+
+    def _drop_property(self, name: str) -> None:
+        # the core has no remove_property: the component owns its property table
+        self.comp.properties.pop(name, None)
+        if name in vars(self.comp):
+            delattr(self.comp, name)

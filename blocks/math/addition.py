@@ -1,0 +1,70 @@
+"""MATH::Addition: element-wise sum of up to ten inputs."""
+from __future__ import annotations
+
+import numpy as np
+
+from deployer.core import NewData, NoData, Property, TaskContext, component
+
+from ._support import Complaints, DynamicInterface, checked_vector
+
+MAX_INPUTS = 10
+
+
+@component("MATH::Addition")
+class Addition(TaskContext):
+    """Element-wise sum of ``numberofinputs`` vectors; the event input ``in1_ev`` triggers it.
+
+    Ports (made at configure): event ``in1_ev``, ``in2`` .. ``inN``, ``out``. An input that
+    has not received data yet counts as zero (the real component sums its zero-initialised
+    buffers); a bad sample on ``in2..`` is skipped and that input keeps its last good value.
+    """
+
+    vectorsize = Property("int", 1, "number of elements per input")
+    numberofinputs = Property("int", 2, f"number of inputs, 1..{MAX_INPUTS}")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.complaints = Complaints(self)
+        self.dynamic = DynamicInterface(self)
+        self.inputs: list = []
+        self.held: list[np.ndarray] = []
+
+    def configure_hook(self) -> bool:
+        n, size = self.numberofinputs, self.vectorsize
+        self.require(1 <= n <= MAX_INPUTS,
+                     f"{self.name}: property numberofinputs must be 1..{MAX_INPUTS}, got {n}")
+        self.require(size >= 1, f"{self.name}: property vectorsize must be at least 1, got {size}")
+        self.dynamic.begin()
+        self.inputs = [self.dynamic.input("in1_ev", "doubles", event=True, size=size,
+                                          doc="first summand; new data triggers the sum")]
+        self.inputs += [self.dynamic.input(f"in{i}", "doubles", size=size, doc=f"summand {i}")
+                        for i in range(2, n + 1)]
+        self.out = self.dynamic.output("out", "doubles", size=size, doc="element-wise sum")
+        self.dynamic.end()
+        return True
+
+    def start_hook(self) -> bool:
+        self.held = [np.zeros(self.vectorsize) for _ in self.inputs]
+        self.complaints.clear()
+        return True
+
+    def update_hook(self) -> None:
+        status, first = self.inputs[0].read()
+        if status != NewData:
+            return
+        first = checked_vector(self.complaints, "in1_ev", first, self.vectorsize)
+        if first is None:
+            return
+        total = first.copy()
+        for i, port in enumerate(self.inputs[1:], start=1):
+            status, x = port.read()
+            if status != NoData:
+                x = checked_vector(self.complaints, port.name, x, self.vectorsize)
+                if x is not None:
+                    self.held[i] = x
+            total += self.held[i]
+        self.out.write(total)
+
+    def cleanup_hook(self) -> None:
+        self.dynamic.clear()
+        self.inputs = []

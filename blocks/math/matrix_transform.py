@@ -1,0 +1,82 @@
+"""MATH::MatrixTransform: out = M in, with the rows of M as properties."""
+from __future__ import annotations
+
+import numpy as np
+
+from deployer.core import Input, NewData, Output, Property, TaskContext, component
+
+from ._support import Complaints, DynamicInterface, checked_vector, size_error
+
+
+@component("MATH::MatrixTransform")
+class MatrixTransform(TaskContext):
+    """Multiply a vector by an ``Nrows`` x ``Ncolumns`` matrix: ``out = M @ in``.
+
+    The rows are the properties ``function1`` .. ``functionNrows`` (each ``Ncolumns``
+    doubles), which exist after configure; scripts set them between configure and start.
+    """
+
+    Nrows = Property("int", 1, "rows of the matrix = size of out")
+    Ncolumns = Property("int", 1, "columns of the matrix = size of in")
+
+    in_ = Input("doubles", name="in", event=True, size="Ncolumns", doc="input vector")
+    out = Output("doubles", size="Nrows", doc="M @ in")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.complaints = Complaints(self)
+        self.dynamic = DynamicInterface(self)
+        self.matrix = np.zeros((0, 0))
+
+    def configure_hook(self) -> bool:
+        self.require(self.Nrows >= 1, f"{self.name}: property Nrows must be at least 1, got {self.Nrows}")
+        self.require(self.Ncolumns >= 1,
+                     f"{self.name}: property Ncolumns must be at least 1, got {self.Ncolumns}")
+        self.dynamic.begin()
+        for i in range(1, self.Nrows + 1):
+            self.dynamic.property(f"function{i}", "array", [],
+                                  f"row {i} of the matrix (Ncolumns entries)", unit="out unit / in unit")
+        self.dynamic.end()
+        return True
+
+    def _rows(self) -> list[np.ndarray]:
+        return [getattr(self, f"function{i}") for i in range(1, self.Nrows + 1)]
+
+    def _bad_row(self, rows: list[np.ndarray]) -> str:
+        for i, row in enumerate(rows, start=1):
+            if len(row) != self.Ncolumns:
+                return size_error(self, f"function{i}", row, self.Ncolumns, "Ncolumns")
+        return ""
+
+    def start_hook(self) -> bool:
+        rows = self._rows()
+        bad = self._bad_row(rows)
+        self.require(not bad, bad)
+        self._use(rows)
+        self.complaints.clear()
+        return True
+
+    def _use(self, rows: list[np.ndarray]) -> None:
+        self.matrix = np.vstack(rows)
+        # a property write stores a new array, so identity tells whether a row changed
+        self._row_ids = [id(r) for r in rows]
+        self._row_refs = rows
+
+    def update_hook(self) -> None:
+        status, x = self.in_.read()
+        if status != NewData:
+            return
+        x = checked_vector(self.complaints, "in", x, self.Ncolumns)
+        if x is None:
+            return
+        rows = self._rows()
+        if [id(r) for r in rows] != self._row_ids:  # a script changed a row while running
+            bad = self._bad_row(rows)
+            if bad:
+                self.complaints.once("rows", bad + ": keeping the previous matrix")
+            else:
+                self._use(rows)
+        self.out.write(self.matrix @ x)
+
+    def cleanup_hook(self) -> None:
+        self.dynamic.clear()

@@ -1,0 +1,56 @@
+"""MATH::Saturation: element-wise clamp."""
+from __future__ import annotations
+
+import numpy as np
+
+from deployer.core import Input, NewData, Output, Property, TaskContext, component
+
+from ._support import Complaints, checked_vector, size_error
+
+
+@component("MATH::Saturation")
+class Saturation(TaskContext):
+    """Clamp each element of a vector to ``[lower, upper]``."""
+
+    vector_size = Property("int", 1, "number of elements")
+    lower = Property("array", [], "lower bound per element (vector_size entries)", unit="unit of in")
+    upper = Property("array", [], "upper bound per element (vector_size entries)", unit="unit of in")
+
+    in_ = Input("doubles", name="in", event=True, size="vector_size", doc="signal")
+    out = Output("doubles", size="vector_size", doc="min(max(in, lower), upper)")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.complaints = Complaints(self)
+
+    def configure_hook(self) -> bool:
+        self.require(self.vector_size >= 1,
+                     f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
+        return True
+
+    def start_hook(self) -> bool:
+        n = self.vector_size
+        for prop in ("lower", "upper"):
+            value = getattr(self, prop)
+            self.require(len(value) == n, size_error(self, prop, value, n, "vector_size"))
+            # +-inf is a legitimate "no bound on this side"; NaN is a mistake
+            self.require(not np.any(np.isnan(value)),
+                         f"{self.name}: property {prop} holds NaN: {value.tolist()}")
+        bad = np.flatnonzero(self.lower > self.upper)
+        self.require(bad.size == 0,
+                     f"{self.name}: property lower exceeds upper at element(s) {bad.tolist()}: "
+                     f"lower {self.lower.tolist()}, upper {self.upper.tolist()}")
+        self.complaints.clear()
+        return True
+
+    def update_hook(self) -> None:
+        status, x = self.in_.read()
+        if status == NewData:
+            x = checked_vector(self.complaints, "in", x, self.vector_size)
+            if x is None:
+                return
+            if not len(self.lower) == len(self.upper) == self.vector_size:  # changed while running
+                self.complaints.once("bounds", f"{self.name}: lower/upper no longer have vector_size "
+                                     f"({self.vector_size}) entries: sample skipped")
+                return
+            self.out.write(np.minimum(np.maximum(x, self.lower), self.upper))

@@ -1,0 +1,226 @@
+"""SOURCES::ReferenceGenerator: trapezoidal position profiles towards goal positions."""
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+
+from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component, operation
+
+from blocks.math._support import Complaints, DynamicInterface, checked_vector, size_error
+
+log = logging.getLogger("deployer")
+
+
+def clamp_goals(goal: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
+    """Clamp each goal to ``[lower, upper]``; a joint with both bounds 0 is unbounded."""
+    bounded = (lower != 0) | (upper != 0)
+    return np.where(bounded, np.clip(goal, lower, upper), goal)
+
+
+def _cruise_speed(distance: float, amax: float, dt: float) -> float:
+    """The largest speed for the coming step from which braking by ``amax*dt`` per step
+    still stops exactly on a goal ``distance`` ahead (0 for distance 0).
+
+    Moving at ``s`` and then ``s-h, s-2h, ...`` (``h = amax*dt``) until the last positive
+    remainder covers ``T(s) = dt * sum_{j>=0} max(s - j h, 0)``; T is piecewise linear and
+    increasing, ``T(n h) = dt h n(n+1)/2``, so ``T(s) = distance`` has a closed-form root.
+    """
+    h = amax * dt
+    unit = dt * h
+    n = math.floor((math.sqrt(1.0 + 8.0 * distance / unit) - 1.0) / 2.0)
+    # guard the floor against rounding: T(n h) <= distance < T((n+1) h)
+    if n > 0 and unit * n * (n + 1) / 2 > distance:
+        n -= 1
+    elif unit * (n + 1) * (n + 2) / 2 <= distance:
+        n += 1
+    return (distance / dt + h * n * (n + 1) / 2) / (n + 1)
+
+
+def profile_step(x: np.ndarray, v: np.ndarray, goal: np.ndarray, vmax: np.ndarray,
+                 amax: np.ndarray, dt: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """One step of the per-joint trapezoidal (accelerate, coast, decelerate) profile.
+
+    Returns the new position, velocity and the acceleration used (``|a| <= amax``,
+    ``|v| <= vmax``, ``x_new = x + v_new dt``). The velocity aims at the goal, limited by
+    ``vmax`` and by the speed from which it can still brake onto the goal: so it
+    decelerates when the remaining distance is at most the braking distance, or the goal
+    lies behind the motion (the aimed velocity then has the other sign), and lands on the
+    goal exactly. Within ``0.5 amax dt^2`` of the goal at a speed it can shed in one step
+    it snaps onto the goal at rest (this absorbs rounding).
+    """
+    n = len(x)
+    x_new, v_new, acc = np.empty(n), np.empty(n), np.empty(n)
+    # plain floats: for the handful of joints of a robot this is ~20x faster than numpy
+    for i, (xi, vi, gi, vm, am) in enumerate(zip(x.tolist(), v.tolist(), goal.tolist(),
+                                                 vmax.tolist(), amax.tolist())):
+        e = gi - xi
+        h = am * dt
+        if abs(e) <= 0.5 * h * dt and abs(vi) <= h:
+            x_new[i], v_new[i], acc[i] = gi, 0.0, -vi / dt
+            continue
+        speed = min(_cruise_speed(abs(e), am, dt), vm)
+        aim = speed if e > 0 else -speed
+        a = min(max((aim - vi) / dt, -am), am)
+        vn = vi + a * dt
+        x_new[i], v_new[i], acc[i] = xi + vn * dt, vn, a
+    return x_new, v_new, acc
+
+
+@component("SOURCES::ReferenceGenerator")
+class ReferenceGenerator(TaskContext):
+    """Per joint a trapezoidal position profile from where it is to the latest goal, never
+    faster than ``maxVelocity`` nor accelerating harder than ``maxAcceleration``.
+
+    Goals arrive on ``posin1`` .. ``posinN`` (sizes ``inport_sizes``, made at configure) and
+    are clamped to ``[minPosition, maxPosition]`` (both 0 for a joint: unbounded). Start and
+    ``resetReference()`` put the profile at rest on ``initial_pos`` and make that the goal
+    until a new one arrives; while ``initial_pos`` is connected but has delivered nothing,
+    the generator waits and writes nothing (rather than driving the joints to zero).
+    """
+
+    vector_size = Property("int", 1, "number of joints")
+    number_of_inports = Property("int", 1, "number of goal input ports posin1..")
+    inport_sizes = Property("ints", [], "size of each posin port (sum = vector_size)")
+    InterpolatorDt = Property("double", 0.001, "time step of the profile, > 0", unit="s")
+    InterpolatorEps = Property("double", 1.0, "accepted for script compatibility; the profile "
+                               "lands on the goal exactly, so no tolerance is needed", unit="unit of pos")
+    minPosition = Property("array", [], "lower goal bound per joint (both bounds 0: unbounded)",
+                           unit="unit of pos")
+    maxPosition = Property("array", [], "upper goal bound per joint (both bounds 0: unbounded)",
+                           unit="unit of pos")
+    maxVelocity = Property("array", [], "velocity limit per joint, > 0", unit="unit of pos/s")
+    maxAcceleration = Property("array", [], "acceleration limit per joint, > 0", unit="unit of pos/s^2")
+
+    initial_pos = Input("doubles", size="vector_size", doc="where start and resetReference() put the profile")
+    posout = Output("doubles", size="vector_size", doc="reference position")
+    velout = Output("doubles", size="vector_size", doc="reference velocity")
+    accout = Output("doubles", size="vector_size", doc="reference acceleration")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.complaints = Complaints(self)
+        self.dynamic = DynamicInterface(self)
+        self.goal_ports: list = []
+        self.x = self.v = self.goal = np.zeros(0)
+        self.seeded = False
+
+    def configure_hook(self) -> bool:
+        n, k, sizes = self.vector_size, self.number_of_inports, list(self.inport_sizes)
+        self.require(n >= 1, f"{self.name}: property vector_size must be at least 1, got {n}")
+        self.require(k >= 1, f"{self.name}: property number_of_inports must be at least 1, got {k}")
+        self.require(len(sizes) == k, f"{self.name}: property inport_sizes has {len(sizes)} entries "
+                     f"({sizes}), expected {k} (number_of_inports)")
+        self.require(all(s >= 1 for s in sizes),
+                     f"{self.name}: property inport_sizes must be positive, got {sizes}")
+        self.require(sum(sizes) == n, f"{self.name}: property inport_sizes {sizes} sums to "
+                     f"{sum(sizes)}, expected vector_size {n}")
+        self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        self.dynamic.begin()
+        self.goal_ports = [self.dynamic.input(f"posin{i}", "doubles", size=s, doc=f"goal positions, part {i}")
+                           for i, s in enumerate(sizes, start=1)]
+        self.dynamic.end()
+        return True
+
+    def _limits_error(self) -> str:
+        n = self.vector_size
+        for prop in ("minPosition", "maxPosition", "maxVelocity", "maxAcceleration"):
+            value = getattr(self, prop)
+            if len(value) != n:
+                return size_error(self, prop, value, n, "vector_size")
+            if not np.all(np.isfinite(value)):
+                return f"{self.name}: property {prop} must be finite, got {value.tolist()}"
+        for prop in ("maxVelocity", "maxAcceleration"):
+            value = getattr(self, prop)
+            if not np.all(value > 0):
+                return f"{self.name}: property {prop} must be > 0, got {value.tolist()}"
+        bad = np.flatnonzero(self.minPosition > self.maxPosition)
+        if bad.size:
+            return (f"{self.name}: property minPosition exceeds maxPosition at joint(s) {bad.tolist()}: "
+                    f"minPosition {self.minPosition.tolist()}, maxPosition {self.maxPosition.tolist()}")
+        if not (np.isfinite(self.InterpolatorDt) and self.InterpolatorDt > 0):
+            return f"{self.name}: property InterpolatorDt must be > 0, got {self.InterpolatorDt}"
+        return ""
+
+    def start_hook(self) -> bool:
+        bad = self._limits_error()
+        self.require(not bad, bad)
+        period = self.period()
+        if period > 0 and abs(period - self.InterpolatorDt) > 1e-9 * period:
+            log.warning("%s: property InterpolatorDt %g s differs from the activity period %g s: the "
+                        "profile runs %g times %s than its limits say", self.name, self.InterpolatorDt,
+                        period, max(period, self.InterpolatorDt) / min(period, self.InterpolatorDt),
+                        "faster" if self.InterpolatorDt > period else "slower")
+        self.complaints.clear()
+        self.x = self.v = self.goal = np.zeros(self.vector_size)
+        self.seeded = False
+        self._seed()
+        return True
+
+    def _seed(self) -> None:
+        """Put the profile at rest on initial_pos (zeros when that is not connected)."""
+        n = self.vector_size
+        if not self.initial_pos.connected():
+            pos = np.zeros(n)
+        else:
+            status, sample = self.initial_pos.read()
+            if status == NoData:
+                self.seeded = False
+                return
+            pos = checked_vector(self.complaints, "initial_pos", sample, n)
+            if pos is None:
+                self.seeded = False
+                return
+        # a seed outside the bounds is where the joint is: hold it there, do not jump
+        self.x, self.v, self.goal = pos.copy(), np.zeros(n), pos.copy()
+        self.seeded = True
+
+    @operation(name="resetReference")
+    def reset_reference(self) -> None:
+        """Restart the profile at rest on initial_pos, which becomes the goal."""
+        self._seed()
+
+    def _read_goals(self) -> None:
+        goal = None
+        for i, port in enumerate(self.goal_ports):
+            status, sample = port.read()
+            if status != NewData:
+                continue
+            lo, hi = self.bounds[i], self.bounds[i + 1]
+            part = checked_vector(self.complaints, port.name, sample, hi - lo)
+            if part is None:
+                continue
+            if goal is None:
+                goal = self.goal.copy()
+            # only what arrived is clamped: the seed goal of the other joints (where they
+            # are, possibly outside the bounds) stays
+            goal[lo:hi] = clamp_goals(part, self.minPosition[lo:hi], self.maxPosition[lo:hi])
+        if goal is not None:
+            self.goal = goal
+
+    def update_hook(self) -> None:
+        if not self.seeded:
+            self._seed()
+            if not self.seeded:
+                self.complaints.once("seed", "initial_pos is connected but has no valid sample yet: "
+                                     "waiting for it before writing references")
+                return
+        bad = self._limits_error()
+        if bad:  # limits changed while running: keep the joints where they are
+            self.complaints.once("limits", bad + ": holding the reference")
+            self.v = np.zeros(self.vector_size)
+            self.posout.write(self.x.copy())
+            self.velout.write(self.v.copy())
+            self.accout.write(np.zeros(self.vector_size))
+            return
+        self._read_goals()
+        self.x, self.v, a = profile_step(self.x, self.v, self.goal, self.maxVelocity,
+                                         self.maxAcceleration, self.InterpolatorDt)
+        self.posout.write(self.x)
+        self.velout.write(self.v)
+        self.accout.write(a)
+
+    def cleanup_hook(self) -> None:
+        self.dynamic.clear()
+        self.goal_ports = []

@@ -1,0 +1,60 @@
+"""MATH::MatrixTransform: out = M in, rows as properties function1..functionNrows."""
+import numpy as np
+
+from harness import Harness
+
+from blocks.math.matrix_transform import MatrixTransform
+
+# SERGIO's wheel -> robot velocity transform (pseudo-inverse of the mecanum kinematics)
+R, L = 0.075, 0.54
+KIN = (1 / R) * np.array([[-1, 1, L], [1, 1, L], [1, -1, L], [-1, -1, L]])
+PINV = np.linalg.pinv(KIN)
+
+
+def rows(m):
+    return {f"function{i + 1}": list(r) for i, r in enumerate(m)}
+
+
+def test_rows_are_properties_after_configure_and_output_is_m_times_in():
+    h = Harness(MatrixTransform, {"Nrows": 3, "Ncolumns": 4}, post=rows(PINV))
+    assert h.started
+    w = np.array([1.0, 2.0, -0.5, 0.25])
+    h.feed("in", w)
+    h.step()
+    np.testing.assert_allclose(h.output("out"), PINV @ w, rtol=1e-14)
+    assert "function4" not in h.comp.properties
+
+
+def test_start_fails_when_a_row_is_missing_or_has_the_wrong_length():
+    h = Harness(MatrixTransform, {"Nrows": 2, "Ncolumns": 3}, post={"function1": [1.0, 2.0, 3.0]})
+    assert not h.started
+    assert "function2" in h.comp.last_error and "0 entries" in h.comp.last_error
+    h = Harness(MatrixTransform, {"Nrows": 2, "Ncolumns": 3},
+                post={"function1": [1.0, 2.0, 3.0], "function2": [1.0, 2.0]})
+    assert not h.started and "function2" in h.comp.last_error and "Ncolumns" in h.comp.last_error
+
+
+def test_row_changed_while_running_takes_effect_and_bad_one_is_ignored():
+    h = Harness(MatrixTransform, {"Nrows": 1, "Ncolumns": 2}, post={"function1": [1.0, 1.0]})
+    h.run({"in": np.array([1.0, 2.0])})
+    assert h.output("out").tolist() == [3.0]
+    h.comp.property("function1").set([2.0, 0.0])
+    h.run({"in": np.array([1.0, 2.0])})
+    assert h.output("out").tolist() == [2.0]
+    h.comp.property("function1").set([2.0])
+    h.run({"in": np.array([1.0, 2.0])})
+    assert h.output("out").tolist() == [2.0] and h.comp.state.name == "Running"
+
+
+def test_cleanup_removes_the_row_properties():
+    comp = MatrixTransform("mt")
+    comp.Nrows, comp.Ncolumns = 2, 2
+    assert comp.configure()
+    comp.property("function1").set([1.0, 0.0])
+    assert comp.configure()
+    assert comp.function1.tolist() == [1.0, 0.0]  # a second configure keeps the value
+    assert comp.cleanup()
+    assert "function1" not in comp.properties
+    comp.Nrows = 1
+    assert comp.configure()
+    assert set(p for p in comp.properties if p.startswith("function")) == {"function1"}
