@@ -49,6 +49,7 @@ class Engine:
         self._seq = 0
         self._plan: list[tuple[TaskContext, int, list[TaskContext]]] | None = None
         self.base_dt_ns = 1_000_000
+        self._reported_cuts: list[str] = []
         self.seed = 0  # the run's seed: random sources and simulations derive theirs from it
 
     # -- membership --------------------------------------------------------------------
@@ -82,7 +83,8 @@ class Engine:
 
     # -- schedule ----------------------------------------------------------------------
     def dataflow_graph(self) -> nx.DiGraph:
-        """Edges writer -> reader for every connection that orders the schedule."""
+        """Edges writer -> reader for every connection that orders the schedule; an
+        edge's ``event`` attribute says whether it ends in an event port."""
         g = nx.DiGraph()
         g.add_nodes_from(self.components)
         for comp in self.components.values():
@@ -98,28 +100,51 @@ class Engine:
                     if target is comp or not getattr(target, "feedthrough", True):
                         continue
                     if target.name in self.components:
-                        g.add_edge(comp.name, target.name)
+                        event = ch.input.event or g.get_edge_data(comp.name, target.name, {}).get("event", False)
+                        g.add_edge(comp.name, target.name, event=event,
+                                   port=ch.input.full_name if not event else "")
             if comp.activity is not None and comp.activity.slave and comp.activity.master:
-                g.add_edge(comp.activity.master, comp.name)
+                g.add_edge(comp.activity.master, comp.name, event=True, port="")
         return g
 
-    def check_loops(self) -> None:
-        """Raise ScheduleError naming the components of an algebraic loop, if any."""
+    def schedule_graph(self) -> nx.DiGraph:
+        """The data-flow graph with feedback cut where Orocos would delay it.
+
+        Inside a cycle, a connection into a polled (non-event) input port is read as
+        the value of the previous tick, as on the real robot (e.g. Safety.enable ->
+        Controller.enable); those edges are dropped. A cycle of event ports only would
+        retrigger itself forever: that is an algebraic loop, and an error.
+        """
         g = self.dataflow_graph()
+        cut = []
+        for scc in nx.strongly_connected_components(g):
+            if len(scc) < 2:
+                continue
+            for a, b, data in list(g.subgraph(scc).edges(data=True)):
+                if not data["event"]:
+                    g.remove_edge(a, b)
+                    cut.append(data["port"])
         try:
             cycle = nx.find_cycle(g)
         except nx.NetworkXNoCycle:
-            return
+            if cut and cut != self._reported_cuts:
+                self._reported_cuts = cut
+                log.info("feedback read one tick late at: %s", ", ".join(sorted(cut)))
+            return g
         names = [a for a, _ in cycle] + [cycle[0][0]]
         raise ScheduleError(
             "algebraic loop: " + " -> ".join(names)
-            + "; break it with a BUFFER connection or a component without direct feedthrough")
+            + "; break it with a BUFFER connection, a polled (non-event) input or a component "
+              "without direct feedthrough")
+
+    def check_loops(self) -> None:
+        """Raise ScheduleError naming the components of an algebraic loop, if any."""
+        self.schedule_graph()
 
     def order(self) -> list[str]:
         """Component names in data-flow order (ties broken by deployment order)."""
-        self.check_loops()
         index = {name: i for i, name in enumerate(self.components)}
-        return list(nx.lexicographical_topological_sort(self.dataflow_graph(), key=index.__getitem__))
+        return list(nx.lexicographical_topological_sort(self.schedule_graph(), key=index.__getitem__))
 
     def _build_plan(self) -> None:
         periods = [c.activity.period for c in self.components.values()

@@ -143,3 +143,15 @@ def test_realtime_clock_paces_and_reports():
     stats = e.clock.stats()
     assert stats["ticks"] == 25 and set(stats) >= {"misses", "jitter_mean", "jitter_p99", "jitter_max"}
     assert "deadline misses" in e.clock.report()
+
+
+def test_feedback_into_a_polled_port_is_read_one_tick_late():
+    e = Engine()
+    src, (x,) = chain(e, n=1)
+    y = e.add(Scale("y")); y.configure(); y.start()
+    connect(x.out, y.inp)
+    connect(y.out, x.aux)  # like Safety.enable -> Controller.enable on the real robot
+    assert e.order() == ["src", "x", "y"]
+    e.run(0.003)
+    fs, v = x.aux.read()
+    assert v[1] == pytest.approx(4 * 0.002)  # y's output of the last tick, not a loop
