@@ -151,7 +151,7 @@ def test_feedback_into_a_polled_port_is_read_one_tick_late():
     y = e.add(Scale("y")); y.configure(); y.start()
     connect(x.out, y.inp)
     connect(y.out, x.aux)  # like Safety.enable -> Controller.enable on the real robot
-    assert e.order() == ["src", "x", "y"]
+    assert e.order() == ["src", "s0", "y"]
     e.run(0.003)
     fs, v = x.aux.read()
     assert v[1] == pytest.approx(4 * 0.002)  # y's output of the last tick, not a loop
