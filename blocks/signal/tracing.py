@@ -1,6 +1,8 @@
 """Signal::Tracing: record vector inputs to a CSV file, streaming."""
 from __future__ import annotations
 
+import numpy as np
+
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.recorder import CsvLog, port_sample
 from deployer.core.types import flatten
@@ -29,6 +31,7 @@ class Tracing(TaskContext):
         self.require(sizes and all(s > 0 for s in sizes),
                      f"{self.name}: vector_sizes must list positive sizes, got {list(self.vector_sizes)}")
         self.require(self.filename != "", f"{self.name}: filename is empty")
+        self._sizes = sizes
         self.inputs = [self.add_input(f"in{i + 1}", "doubles", event=(i == 0), size=s)
                        for i, s in enumerate(sizes)]
         return True
@@ -43,6 +46,15 @@ class Tracing(TaskContext):
             return
         if self.buffersize > 0 and self.log.rows >= self.buffersize:
             return
+        if self.log.columns is not None:
+            samples = []
+            for port in self.inputs:
+                if port is not self.inputs[0]:
+                    port.read()
+                samples.append(port_sample(port))
+            if all(x is not None and len(x) == n for x, n in zip(samples, self._sizes)):
+                self.log.add_values(self.time(), np.concatenate(samples))
+                return
         values = []
         complete = True
         for port in self.inputs:

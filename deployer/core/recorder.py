@@ -42,6 +42,12 @@ class CsvLog:
         row = dict(values)
         self._write(t, row)
 
+    def add_values(self, t: float, numbers: Any) -> None:
+        """Append a row of numbers in column order (the fast path, once the header is fixed)."""
+        if self._file is not None:
+            self._writer.writerow([repr(t), *map(_fmt, numbers)])
+            self.rows += 1
+
     def _fix_header(self) -> None:
         cols: dict[str, None] = {}
         for _, row in self._held:

@@ -128,7 +128,7 @@ def property_of(obj: Service, name: str) -> Any:
 
 
 def port_member(port: Port, name: str) -> Method:
-    """The script methods of a port: connected, disconnect, and read/clear or write."""
+    """The script methods of a port: connected, disconnect, and read/clear or write/last."""
     path = f"{port.full_name}.{name}"
     methods: dict[str, Method] = {
         "connected": Method(path, port.connected, owner=port),
@@ -139,6 +139,8 @@ def port_member(port: Port, name: str) -> Method:
         methods["clear"] = Method(path, lambda: port.clear() or True, owner=port)
     if isinstance(port, OutputPort):
         methods["write"] = Method(path, lambda v: port.write(v) or True, 1, 1, port, f"{path}(value)")
+        # ours: the last sample written, so a script can print a result after the run
+        methods["last"] = Method(path, lambda: port.last, owner=port)
     if name in methods:
         return methods[name]
     raise not_found(name, f"port {port.full_name} ({port.direction}put)",
