@@ -1,0 +1,345 @@
+"""SUPERVISORY::Safety: trips exactly when its rules say, and stays tripped until restarted."""
+import logging
+import math
+
+import numpy as np
+import pytest
+from hypothesis import event, given, settings, strategies as st
+
+from blocks.supervisory.safety import Safety
+from deployer.core import Activity, ConnPolicy, Engine, Input, Output, State, TaskContext, connect
+from deployer.core.msgs import Bool
+from harness import Harness
+
+MAXE = [1.0, 0.8]
+SAT = [2000.0, 1000.0]
+TSAT = 0.005   # five 1 ms ticks
+
+
+def make(extras=(), period=0.001, **kw):
+    props = {"Nj": 2, "Nm": 2, "maxJointErrors": MAXE, "motorSaturations": SAT,
+             "maxConSatTime": TSAT, "additional_safeties": list(extras)}
+    return Harness(Safety, props, period=period, **kw)
+
+
+def tick(h, e=None, u=None, **extras):
+    if e is not None:
+        h.feed("jointErrors", np.asarray(e, dtype=float))
+    if u is not None:
+        h.feed("controlEffort", np.asarray(u, dtype=float))
+    for name, v in extras.items():
+        h.feed(name, Bool(data=v))
+    h.step()
+    return h.output("enable"), h.output("error")
+
+
+OK_E, OK_U = [0.1, 0.1], [10.0, 10.0]
+
+
+# -- the declared interface ---------------------------------------------------------------
+def test_interface_and_aliases():
+    h = Harness(Safety, {"NJ": 1, "NM": 1, "maxJointErrors": [1.0], "motorSaturations": [5.0]},
+                period=0.001)
+    assert h.comp.Nj == 1 and h.comp.Nm == 1 and h.started
+    assert h.comp.port("controlEffort").event and not h.comp.port("jointErrors").event
+    assert h.comp.port("jointErrors").size == 1
+    assert h.comp.type_name == "SUPERVISORY::Safety"
+
+
+def test_additional_safeties_make_bool_inputs_at_configure():
+    h = make(extras=("thermistor", "calipher_init"))
+    for name in ("thermistor", "calipher_init"):
+        assert h.comp.port(name).type == "std_msgs/Bool"
+    h.comp.stop()
+    h.comp.cleanup()
+    assert "thermistor" not in h.comp.ports
+
+
+@pytest.mark.parametrize("change, words", [
+    ({"maxJointErrors": [1.0]}, ["maxJointErrors", "1 entries", "Nj is 2"]),
+    ({"motorSaturations": [1.0, 2.0, 3.0]}, ["motorSaturations", "3 entries", "Nm is 2"]),
+    ({"maxConSatTime": -1.0}, ["maxConSatTime", "-1"]),
+    ({"maxJointErrors": [1.0, -0.5]}, ["maxJointErrors", "-0.5"]),
+    ({"Nj": -1, "maxJointErrors": []}, ["Nj", "-1"]),
+    ({"additional_safeties": ["enable"]}, ["additional_safeties", "enable"]),
+])
+def test_bad_configuration_names_component_property_and_value(change, words):
+    props = {"Nj": 2, "Nm": 2, "maxJointErrors": MAXE, "motorSaturations": SAT,
+             "maxConSatTime": TSAT, **change}
+    h = Harness(Safety, props, name="BaseSafety")
+    assert not h.configured
+    assert h.comp.last_error.startswith("BaseSafety:")
+    for w in words:
+        assert w in h.comp.last_error
+
+
+def test_start_fails_when_an_input_is_not_connected():
+    for port in ("jointErrors", "controlEffort", "extra"):
+        h = make(extras=("extra",), start=False)
+        h.comp.port(port).disconnect()
+        assert not h.comp.start()
+        assert port in h.comp.last_error
+
+
+# -- the rules, one by one ---------------------------------------------------------------
+def test_joint_error_trips_on_the_fourth_consecutive_sample_not_the_third():
+    h = make()
+    assert tick(h, OK_E, OK_U) == (True, False)
+    for _ in range(3):
+        assert tick(h, [1.01, 0.0], OK_U) == (True, False)
+    assert tick(h, [-1.01, 0.0], OK_U) == (False, True)
+    assert "joint error 1" in h.comp.trip_reason
+
+
+def test_a_sample_within_bounds_restarts_the_count_and_equal_is_within():
+    h = make()
+    for e in ([0, 0.9], [0, 0.9], [0, 0.9], [0, 0.8], [0, 0.9], [0, 0.9], [0, 0.9]):
+        assert tick(h, e, OK_U) == (True, False)
+
+
+def test_a_stale_joint_error_sample_is_not_counted_again():
+    h = make()
+    assert tick(h, [5.0, 0.0], OK_U) == (True, False)
+    for _ in range(10):   # no new jointErrors: the periodic safety sees OldData
+        assert tick(h, None, OK_U) == (True, False)
+    for _ in range(2):
+        assert tick(h, [5.0, 0.0], OK_U) == (True, False)
+    assert tick(h, [5.0, 0.0], OK_U) == (False, True)
+
+
+def test_saturation_trips_after_maxConSatTime_of_continuous_saturation():
+    h = make()
+    tick(h, OK_E, OK_U)
+    for _ in range(5):     # t0 .. t0 + 4 ms
+        assert tick(h, OK_E, [0.0, 1000.0]) == (True, False)
+    assert tick(h, OK_E, [0.0, -1000.0]) == (False, True)   # t0 + 5 ms
+    assert "control effort 2" in h.comp.trip_reason
+
+
+def test_an_unsaturated_sample_ends_the_saturation_run():
+    h = make()
+    for _ in range(3):
+        for _ in range(5):
+            assert tick(h, OK_E, [2000.0, 0.0]) == (True, False)
+        assert tick(h, OK_E, [1999.0, 0.0]) == (True, False)
+
+
+def test_saturation_time_is_the_engine_clock_not_the_sample_count():
+    h = make()
+    assert tick(h, OK_E, [2000.0, 0.0]) == (True, False)
+    h.step(4)              # no effort samples for 4 ms: the run is not interrupted
+    assert tick(h, OK_E, [2000.0, 0.0]) == (False, True)
+
+
+def test_zero_maxConSatTime_trips_on_the_first_saturated_sample():
+    h = Harness(Safety, {"Nj": 0, "Nm": 1, "motorSaturations": [1.0], "maxConSatTime": 0.0})
+    h.feed("controlEffort", np.array([1.0]))
+    h.step()
+    assert h.output("enable") is False and h.output("error") is True
+
+
+@pytest.mark.parametrize("e, u", [([math.nan, 0.0], OK_U), ([0.0, math.inf], OK_U),
+                                  (OK_E, [0.0, math.nan]), (OK_E, [-math.inf, 0.0])])
+def test_nan_or_inf_trips_at_once(e, u):
+    h = make()
+    tick(h, OK_E, OK_U)
+    assert tick(h, e, u) == (False, True)
+    assert "non-finite" in h.comp.trip_reason
+
+
+@pytest.mark.parametrize("e, u, port", [([0.0], OK_U, "jointErrors"),
+                                        (OK_E, [0.0, 0.0, 0.0], "controlEffort")])
+def test_wrong_vector_size_trips_and_is_logged(caplog, e, u, port):
+    h = make()
+    with caplog.at_level(logging.ERROR, logger="deployer"):
+        assert tick(h, e, u) == (False, True)
+    assert h.comp.state == State.Running
+    assert any(port in r.message and "uut" in r.message for r in caplog.records)
+
+
+def test_additional_safety_enables_once_true_and_then_trips_on_false():
+    h = make(extras=("init",))
+    assert tick(h, OK_E, OK_U) == (False, False)        # waiting: no data from init yet
+    assert tick(h, OK_E, OK_U, init=False) == (False, False)   # "not initialised yet"
+    assert tick(h, OK_E, OK_U, init=True) == (True, False)
+    assert tick(h, OK_E, OK_U) == (True, False)         # armed; old data is not looked at again
+    assert tick(h, OK_E, OK_U, init=False) == (False, True)
+    assert "init" in h.comp.trip_reason
+
+
+def test_a_restart_disarms_the_additional_safeties():
+    h = make(extras=("init",))
+    tick(h, OK_E, OK_U, init=True)
+    h.comp.stop()
+    h.comp.start()
+    assert tick(h, OK_E, OK_U) == (False, False)
+    assert tick(h, OK_E, OK_U, init=False) == (False, False)  # re-initialising: no trip
+    assert tick(h, OK_E, OK_U, init=True) == (True, False)
+
+
+def test_enable_waits_for_the_first_joint_errors():
+    h = make()
+    assert tick(h, None, OK_U) == (False, False)
+    assert tick(h, OK_E, None) == (True, False)
+
+
+def test_latched_until_the_next_start_which_clears_it():
+    h = make()
+    tick(h, [math.nan, 0.0], OK_U)
+    for _ in range(20):
+        assert tick(h, OK_E, OK_U) == (False, True)
+    h.comp.stop()
+    assert h.output("enable") is False
+    assert h.comp.start()
+    assert tick(h, OK_E, OK_U) == (True, False)
+    assert not h.comp.tripped and h.comp.trip_reason == ""
+
+
+def test_stop_writes_enable_false():
+    h = make()
+    tick(h, OK_E, OK_U)
+    h.comp.stop()
+    assert h.output("enable") is False and h.output("error") is False
+
+
+def test_event_driven_it_runs_on_control_effort():
+    h = make(period=0.0)
+    h.feed("jointErrors", np.array(OK_E))
+    h.step()
+    assert h.output("enable") is None    # not triggered yet
+    assert tick(h, None, OK_U) == (True, False)
+
+
+class _Loop(TaskContext):
+    """A controller stand-in: writes jointErrors that depend on its enable input."""
+    enable = Input("bool")
+    jointErrors = Output("doubles", size=2)
+    out = Output("doubles", size=2)
+
+    def update_hook(self):
+        status, en = self.enable.read()
+        self.jointErrors.write(np.array([0.0, 0.0]))
+        self.out.write(np.array([1.0, 1.0]) if en else np.zeros(2))
+
+
+def test_it_closes_the_enable_loop_back_to_the_controller_without_an_algebraic_loop():
+    eng = Engine()
+    ctrl, safety = eng.add(_Loop("Controller")), eng.add(Safety("Safety"))
+    eng.set_activity(ctrl, Activity(0.001))
+    for k, v in {"Nj": 2, "Nm": 2, "maxJointErrors": MAXE, "motorSaturations": SAT}.items():
+        safety.property(k).set(v)
+    assert safety.configure() and ctrl.configure()
+    connect(ctrl.port("jointErrors"), safety.port("jointErrors"), ConnPolicy())
+    connect(ctrl.port("out"), safety.port("controlEffort"), ConnPolicy())
+    connect(safety.port("enable"), ctrl.port("enable"), ConnPolicy())
+    eng.check_loops()
+    assert safety.start() and ctrl.start()
+    for _ in range(5):
+        eng.step()
+    assert safety.port("enable").last is True
+
+
+# -- the rules against an independent model, on random streams ------------------------------
+class Model:
+    """The documented rules, written out again."""
+
+    def __init__(self, extras):
+        self.extras = extras
+        self.seen_e = self.seen_u = False
+        self.start()
+
+    def start(self):
+        self.tripped = False
+        self.counts = [0, 0]
+        self.since = [None, None]
+        self.armed = set()
+
+    def step(self, t, e, u, extra):
+        for n, v in extra.items():
+            if v is True:
+                self.armed.add(n)
+            elif v is False and n in self.armed:
+                self.tripped = True
+        if e is not None:
+            self.seen_e = True
+            if len(e) != 2 or not all(math.isfinite(x) for x in e):
+                self.tripped = True
+            else:
+                for i in range(2):
+                    self.counts[i] = self.counts[i] + 1 if abs(e[i]) > MAXE[i] else 0
+                    if self.counts[i] > 3:
+                        self.tripped = True
+        if u is not None:
+            self.seen_u = True
+            if len(u) != 2 or not all(math.isfinite(x) for x in u):
+                self.tripped = True
+            else:
+                for i in range(2):
+                    if abs(u[i]) >= SAT[i]:
+                        if self.since[i] is None:
+                            self.since[i] = t
+                        if t - self.since[i] >= TSAT - 1e-9:
+                            self.tripped = True
+                    else:
+                        self.since[i] = None
+        ready = self.seen_e and self.seen_u and self.armed == set(self.extras)
+        return ready and not self.tripped, self.tripped
+
+
+def weighted(common, rare, percent=1):
+    """Mostly ``common`` values, ``percent`` % of the time a ``rare`` one (so that streams
+    do not all trip on the first NaN)."""
+    return st.tuples(st.integers(0, 99), st.sampled_from(common), st.sampled_from(rare)).map(
+        lambda t: t[2] if t[0] < percent else t[1])
+
+
+err_value = weighted([0.0, 0.5, 0.79, 0.8, 0.81, 1.0, 1.01, -1.5], [math.nan, math.inf])
+eff_value = weighted([0.0, 999.0, 1000.0, -1000.0, 1999.0, 2000.0, -2500.0], [math.nan, -math.inf])
+
+
+def vector(v):
+    return st.tuples(st.integers(0, 99), st.lists(v, min_size=2, max_size=2),
+                     st.lists(v, min_size=1, max_size=3)).map(lambda t: t[2] if t[0] == 0 else t[1])
+
+
+# a sample, repeated 1..7 ticks in a row: runs of errors and of saturation are common
+segment = st.tuples(
+    st.one_of(st.none(), vector(err_value), vector(err_value)),
+    st.one_of(st.none(), vector(eff_value), vector(eff_value)),
+    weighted([None, True], [False], percent=4),
+    st.integers(0, 12),   # 0: restart before this segment
+    st.integers(1, 7),
+)
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.lists(segment, min_size=1, max_size=25),
+       st.lists(st.sampled_from([[0.5, 0.5], [1.5, 0.0], [0.0, 0.9]]), max_size=4))
+def test_random_streams_trip_exactly_when_the_rules_say(segments, prefix):
+    h = make(extras=("extra",))
+    model = Model(["extra"])
+    # a few clean-ish joint-error samples first, so runs of errors straddle the stream start
+    stream = [(e, [0.0, 0.0], True, 1) for e in prefix]
+    for e, u, extra, restart, repeat in segments:
+        stream.append((e, u, extra, restart))
+        stream.extend([(e, u, extra, 1)] * (repeat - 1))
+    for e, u, extra, restart in stream:
+        if restart == 0:
+            h.comp.stop()
+            assert h.comp.start()
+            model.start()
+        t = h.engine.now()
+        if e is not None:
+            h.feed("jointErrors", np.array(e, dtype=float))
+        if u is not None:
+            h.feed("controlEffort", np.array(u, dtype=float))
+        if extra is not None:
+            h.feed("extra", Bool(data=extra))
+        was_tripped = model.tripped
+        h.step()
+        expect = model.step(t, e, u, {"extra": extra})
+        assert (h.output("enable"), h.output("error")) == expect
+        if was_tripped:
+            assert h.output("enable") is False     # once tripped, disabled until a start
+        if h.comp.trip_reason:
+            event(h.comp.trip_reason.split(" ")[0] + " " + h.comp.trip_reason.split(" ")[1])
