@@ -1,0 +1,275 @@
+"""SERGIO's torso: two lead-screw drives (legs, trunk) lifting a three-link body, with brakes and end stops.
+
+Generalised coordinates are the two spindle (lead-screw) lengths ``l = [l1, l2]``; the
+joint angles follow from them (ankle q0 from l1, knee q1 from q0 through the four-bar,
+hip q2 from l2: ``sergio.models.torso_geometry``). Per drive, in motor-torque units as
+the thesis identified it (3.4, eq. 3.41/3.45/3.48)::
+
+    K_a l'' = tau_m - tau_load(l) - friction - tau_endstop
+
+* ``tau_load``: gravity (eq. 3.32-3.37: lumped P1, P2, P3, the trunk's centre of mass
+  2 deg off its line; arm mass m4 at the shoulder) plus gas springs (3.5, off by
+  default), mapped to the motor by virtual work: joint torque Q_i over
+  ``dtheta_m/dq_i = r_g (2 pi / lead) dl_i/dq_i``.
+* friction (set-valued, so the screws stick): Coulomb, the trunk's direction-dependent
+  offset (eq. 3.39: levels K_coul + K_dir up, K_coul - K_dir down), the legs'
+  load-proportional part K_prop |tau_load| (eq. 3.44-3.45), and an engaged brake.
+* ``K_a``: drive-train inertia per lead-screw acceleration (link inertia is part of the
+  identified K_a; Coriolis terms are negligible, thesis 3.4.1).
+* end stops: stiff unilateral spring-dampers at the spindle limits.
+
+``model: design`` swaps the identified gravity and friction for the design estimate of
+thesis 3.4.1 (masses 3.5, 5, 10 kg at the link middles, no friction).
+Motor angle: ``theta_m = r_g (2 pi / lead) (l - l_initial)`` (0 at start, as encoders).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import numpy as np
+
+from sergio.models import torso_geometry as geo
+from sergio.models.params import load_params
+
+DRIVES = ("legs", "trunk")
+
+
+class Torso:
+    """SERGIO's torso as a plant of the simulated bus: 2 motor torques in (legs, trunk), 2 motor angles out.
+
+    ``params_path`` None loads ``sergio/params/torso.yaml``; ``overrides`` maps dotted
+    parameter names to values (e.g. ``{"model": "design"}``). Starts at rest at
+    ``initial.spindle_lengths`` with the brakes as ``brakes.initially_engaged`` says.
+    """
+
+    n_motors = 2
+
+    def __init__(self, params_path: str | Path | None = None,
+                 rng: np.random.Generator | None = None,
+                 overrides: Mapping[str, Any] | None = None) -> None:
+        self.params = p = load_params(params_path, "torso.yaml", overrides)
+        self.rng = rng if rng is not None else np.random.default_rng(0)
+        self.model = p["model"]
+        self.g = p["geometry.gravity"]
+        self.link = np.array([p["geometry.l1"], p["geometry.l2"], p["geometry.l3"]])
+        self.gain = p["drive.gear_ratio"] * 2.0 * np.pi / p["drive.lead"]   # motor rad per m
+        self.K_a = p["drive.inertia_gain"]
+        self.tau_max = p["drive.motor_torque_max"]
+        if self.model == "identified":
+            self.P = np.array([p["identified.P1"], p["identified.P2"], p["identified.P3"]])
+            self.com_offset = p["identified.trunk_com_offset"]
+            self.coulomb = p["identified.coulomb"]
+            self.direction = p["identified.direction"]
+            self.proportional = p["identified.proportional"]
+        else:
+            m = np.array([p["design.m1"], p["design.m2"], p["design.m3"]])
+            c = p["design.com_fraction"] * self.link
+            l1, l2, _ = self.link
+            self.P = np.array([c[0] * m[0] + l1 * (m[1] + m[2]), c[1] * m[1] + l2 * m[2], c[2] * m[2]])
+            self.com_offset = 0.0
+            self.coulomb = np.zeros(2)
+            self.direction = np.zeros(2)
+            self.proportional = np.zeros(2)
+        self.m_arms = p["arms.mass"]
+        self.n_springs = p["gas_springs.count"]
+        self.spring_load = p["gas_springs.load"]
+        self.spring_rise = p["gas_springs.progression"]
+        self.brake_torque = p["brakes.holding_torque"]
+        self.l_min = p["endstops.min"]
+        self.l_max = p["endstops.max"]
+        self.k_es = p["endstops.stiffness"]
+        self.c_es = p["endstops.damping"]
+        self.calliper_offset = p["callipers.offset"]
+        self.h_max = p["integration.max_substep"]
+        self._check()
+        # gas-spring strokes: extended at the upper end stop, compressed at the lower
+        q_lo = np.array([geo.ankle(self.l_min[0]), geo.hip(self.l_min[1])])
+        q_hi = np.array([geo.ankle(self.l_max[0]), geo.hip(self.l_max[1])])
+        self.gs_short = np.array([geo.leg_gas_spring(q_lo[0])[0], geo.trunk_gas_spring(q_lo[1])[0]])
+        self.gs_long = np.array([geo.leg_gas_spring(q_hi[0])[0], geo.trunk_gas_spring(q_hi[1])[0]])
+        # the end stops are explicit stiff springs: keep their substep well resolved
+        w_es = np.sqrt(np.max(self.k_es / self.K_a))
+        z_es = np.max(self.c_es / self.K_a)
+        self.h_max = min(self.h_max, 0.5 / w_es if w_es > 0 else np.inf,
+                         1.0 / z_es if z_es > 0 else np.inf)
+
+        # float copies for the integrator's scalar loop
+        self._l_min, self._l_max = self.l_min.tolist(), self.l_max.tolist()
+        self._k_es, self._c_es = self.k_es.tolist(), self.c_es.tolist()
+        self._coulomb, self._dir = self.coulomb.tolist(), self.direction.tolist()
+        self._prop, self._K_a = self.proportional.tolist(), self.K_a.tolist()
+        self._springs = bool(np.any(self.n_springs > 0.0))
+
+        self.t = 0.0
+        self.tau = np.zeros(2)
+        self.l0 = p["initial.spindle_lengths"]
+        self.l = self.l0.copy()
+        self.v = np.zeros(2)
+        self.brakes = np.full(2, bool(p["brakes.initially_engaged"]))
+        self.brake_released = np.zeros(2, dtype=bool)
+        self.disconnected = np.zeros(2, dtype=bool)
+
+    def _check(self) -> None:
+        p = self.params
+        for name in ("drive.lead", "drive.gear_ratio", "drive.inertia_gain", "geometry.gravity",
+                     "endstops.stiffness", "integration.max_substep"):
+            if not np.all(p[name] > 0.0):
+                raise ValueError(f"Torso: parameter {name} must be positive, got {p[name]}")
+        for name in ("brakes.holding_torque", "gas_springs.count", "gas_springs.load",
+                     "endstops.damping", "arms.mass"):
+            if np.any(p[name] < 0.0):
+                raise ValueError(f"Torso: parameter {name} must not be negative, got {p[name]}")
+        if np.any(self.coulomb < np.abs(self.direction)) or np.any(self.proportional < 0.0):
+            raise ValueError(f"Torso: friction levels must stay >= 0 in both directions "
+                             f"(coulomb {self.coulomb}, direction {self.direction}, "
+                             f"proportional {self.proportional})")
+        if np.any(self.l_min >= self.l_max):
+            raise ValueError(f"Torso: endstops.min {self.l_min} must lie below endstops.max {self.l_max}")
+        lo = np.array([geo.leg_spindle(-geo.C3), geo.trunk_spindle(geo.C6)])
+        hi = np.array([geo.leg_spindle(np.pi - geo.C3), geo.trunk_spindle(np.pi + geo.C6)])
+        if np.any(self.l_min <= lo) or np.any(self.l_max >= hi):
+            raise ValueError(f"Torso: end stops {self.l_min}..{self.l_max} leave the geometry's "
+                             f"range {lo}..{hi}")
+        l_init = p["initial.spindle_lengths"]
+        if np.any(l_init < self.l_min) or np.any(l_init > self.l_max):
+            raise ValueError(f"Torso: initial.spindle_lengths {l_init} lie outside the end stops "
+                             f"{self.l_min}..{self.l_max}")
+
+    # ----------------------------------------------------------------- bus interface
+    def set_motor_torques(self, torques: np.ndarray) -> None:
+        """Motor shaft torques [Nm] (legs, trunk), held until the next call; clipped to the
+        motor's peak torque, non-finite entries read as 0."""
+        t = np.asarray(torques, dtype=float).reshape(-1)
+        if t.size != 2:
+            raise ValueError(f"Torso: set_motor_torques needs 2 torques (legs, trunk), got {t.size}")
+        self.tau = np.clip(np.where(np.isfinite(t), t, 0.0), -self.tau_max, self.tau_max)
+
+    def step(self, dt: float) -> None:
+        """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``
+        (less when the end stops need it)."""
+        if not dt > 0.0:
+            raise ValueError(f"Torso: step dt must be positive, got {dt}")
+        n_sub = max(1, int(np.ceil(dt / self.h_max - 1e-9)))
+        h = dt / n_sub
+        tau = np.where(self.disconnected, 0.0, self.tau).tolist()
+        hold = self.brakes & ~self.brake_released
+        brake = np.where(hold, self.brake_torque, 0.0).tolist()
+        for _ in range(n_sub):
+            self._substep(h, tau, brake)
+        self.t += dt
+
+    def motor_angles(self) -> np.ndarray:
+        """Motor shaft angles [rad] (legs, trunk), 0 at the initial pose."""
+        return self.gain * (self.l - self.l0)
+
+    def sensors(self) -> dict[str, np.ndarray]:
+        """``calipers``: [leg, trunk] calliper readings [m] of the gas springs, unwrapped
+        and unquantised (the bus wraps at 0.65536 m, quantises and swaps the wiring);
+        reading = gas-spring length - ``callipers.offset``, so InitCalipherToSpindle's
+        ``offset_caliphers`` recover the length."""
+        return {"calipers": self.gas_spring_lengths() - self.calliper_offset}
+
+    def set_brakes(self, engaged: np.ndarray) -> None:
+        """Brakes (legs, trunk): engaged ones hold their spindle up to ``brakes.holding_torque``."""
+        b = np.asarray(engaged, dtype=bool).reshape(-1)
+        if b.size != 2:
+            raise ValueError(f"Torso: set_brakes needs 2 values (legs, trunk), got {b.size}")
+        self.brakes = b.copy()
+
+    def inject(self, kind: str, target: str, active: bool) -> bool:
+        """Switch a plant fault: ``motor_disconnected`` or ``brake_released`` on ``legs`` or
+        ``trunk``; False for anything else."""
+        if target not in DRIVES or kind not in ("motor_disconnected", "brake_released"):
+            return False
+        i = DRIVES.index(target)
+        if kind == "motor_disconnected":
+            self.disconnected[i] = active
+        else:
+            self.brake_released[i] = active
+        return True
+
+    def truth(self) -> dict[str, np.ndarray]:
+        """Ground truth: joint angles q0, q1, q2 [rad], spindle_lengths and
+        spindle_velocities [m, m/s], gas_spring_lengths [m], load_torques (gravity and
+        springs at the motors) [Nm], brakes_holding."""
+        q0, q2 = self.joint_angles()
+        q1, _ = geo.knee(q0)
+        return {"q0": np.array([q0]), "q1": np.array([q1]), "q2": np.array([q2]),
+                "joint_angles": np.array([q0, q1, q2]),
+                "spindle_lengths": self.l.copy(), "spindle_velocities": self.v.copy(),
+                "gas_spring_lengths": self.gas_spring_lengths(),
+                "load_torques": self.load_torques(self.l),
+                "brakes_holding": self.brakes & ~self.brake_released}
+
+    # ----------------------------------------------------------------- model pieces
+    def joint_angles(self, l: np.ndarray | None = None) -> tuple[float, float]:
+        """(q0, q2) at spindle lengths ``l`` (default: the current ones)."""
+        l = self.l if l is None else l
+        return float(geo.ankle(l[0])), float(geo.hip(l[1]))
+
+    def gas_spring_lengths(self) -> np.ndarray:
+        """[leg, trunk] gas-spring lengths [m] at the current pose."""
+        q0, q2 = self.joint_angles()
+        return np.array([geo.leg_gas_spring(q0)[0], geo.trunk_gas_spring(q2)[0]])
+
+    def joint_loads(self, q0: float, q2: float) -> np.ndarray:
+        """Generalised forces [Q0, Q2] [Nm] of gravity and gas springs, dV/dq (eq. 3.36-3.37
+        plus the springs): the joint torques that hold the pose."""
+        q1, dq1 = geo.knee(q0)
+        return self._joint_loads(float(q0), float(q1), float(dq1), float(q2))
+
+    def _joint_loads(self, q0: float, q1: float, dq1: float, q2: float) -> np.ndarray:
+        g, (l1, l2, l3), (p1, p2, p3) = self.g, self.link, self.P
+        a1, a2, a3 = q0, q1 - q0, q2 - q1 + q0
+        d3 = self.com_offset
+        m4 = self.m_arms
+        c1, c2, c3, c3m = math.cos(a1), math.cos(a2), math.cos(a3 + d3), math.cos(a3)
+        q_0 = g * ((p1 + l1 * m4) * c1 + (p2 * c2 + l2 * m4 * c2) * (dq1 - 1.0)
+                   + (p3 * c3 + l3 * m4 * c3m) * (1.0 - dq1))
+        q_2 = g * (p3 * c3 + l3 * m4 * c3m)
+        if self._springs:
+            x1, dx1 = geo.leg_gas_spring(q0)
+            x2, dx2 = geo.trunk_gas_spring(q2)
+            x, dx = np.array([x1, x2]), np.array([dx1, dx2])
+            force = self.spring_load + self.spring_rise * (self.gs_long - x) / (self.gs_long - self.gs_short)
+            q_0 -= self.n_springs[0] * force[0] * dx[0]
+            q_2 -= self.n_springs[1] * force[1] * dx[1]
+        return np.array([q_0, q_2])
+
+    def load_torques(self, l: np.ndarray) -> np.ndarray:
+        """Motor torques [Nm] (legs, trunk) that statically balance gravity and gas springs
+        at spindle lengths ``l``: joint load over dtheta_m/dq."""
+        q0, q2, lever1, lever2, q1, dq1 = geo.levers_and_knee(float(l[0]), float(l[1]))
+        return self._joint_loads(q0, q1, dq1, q2) / (self.gain * np.array([lever1, lever2]))
+
+    def friction_levels(self, load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Friction torque [Nm] resisting motion (up: lengthening, down), without brakes."""
+        base = self.coulomb + self.proportional * np.abs(load)
+        return base + self.direction, base - self.direction
+
+    def _substep(self, h: float, tau: np.ndarray, brake: np.ndarray) -> None:
+        # plain floats: two drives do not pay for numpy's per-call overhead
+        l, v = self.l.tolist(), self.v.tolist()
+        load = self.load_torques(self.l).tolist()
+        for i in (0, 1):
+            li, vi = l[i], v[i]
+            stop = 0.0
+            if li < self._l_min[i]:        # unilateral spring-dampers: push out, never pull
+                stop = min(self._k_es[i] * (li - self._l_min[i]) + self._c_es[i] * vi, 0.0)
+            elif li > self._l_max[i]:
+                stop = max(self._k_es[i] * (li - self._l_max[i]) + self._c_es[i] * vi, 0.0)
+            base = self._coulomb[i] + self._prop[i] * abs(load[i]) + brake[i]
+            k = h / self._K_a[i]
+            v_free = vi + k * (tau[i] - load[i] - stop)
+            a_up, a_down = k * (base + self._dir[i]), k * (base - self._dir[i])
+            if v_free > a_up:
+                vi = v_free - a_up
+            elif v_free < -a_down:
+                vi = v_free + a_down
+            else:
+                vi = 0.0                   # static friction (or the brake) holds
+            v[i] = vi
+            l[i] = li + h * vi
+        self.l, self.v = np.array(l), np.array(v)
