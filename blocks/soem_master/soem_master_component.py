@@ -5,10 +5,12 @@ import hashlib
 import logging
 import math
 from importlib.metadata import entry_points
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
+from deployer.core.errors import suggest
 from deployer.core import DeployerError, LifecycleError, Property, TaskContext, component, operation
 
 from blocks.sim import BusSpecError, FaultError, PlantError, SimBus, load_bus_spec
@@ -35,6 +37,17 @@ def _stable_hash(text: str) -> int:
     return int.from_bytes(hashlib.sha256(text.encode("utf-8")).digest()[:8], "little")
 
 
+def _parse_scalar(text: str) -> Any:
+    """A physics override value: a number, true/false, or the text itself."""
+    low = text.lower()
+    if low in ("true", "false"):
+        return low == "true"
+    try:
+        return float(text) if any(c in text for c in ".eE") else int(text)
+    except ValueError:
+        return text
+
+
 @component("soem_master::SoemMasterComponent")
 class SoemMasterComponent(TaskContext):
     """The SOEM EtherCAT master: one service ``Slave_<hex address>`` per slave.
@@ -53,6 +66,8 @@ class SoemMasterComponent(TaskContext):
     ifname = Property("string", "eth0", "network interface of the EtherCAT bus")
     bus = Property("string", "", "bus-description YAML of the simulated bus; empty: the installed "
                    "default (entry point deployer.simulated_buses, name default)")
+    physics = Property("strings", [], "overrides of the simulated plants' parameters, each "
+                       "'plant.param=value' (e.g. 'base.config=air', 'torso.model=design'); read at configure")
     seed = Property("int", -1, "seed of the simulated bus (frame loss, noise, plants), read at configure; "
                     "-1: derived from the deployer's seed and the component name")
 
@@ -80,7 +95,7 @@ class SoemMasterComponent(TaskContext):
                                  "set bus to a bus-description YAML")
         what = f"property bus = {self.bus!r}" if self.bus else f"default bus {path!r}"
         try:
-            spec = load_bus_spec(path)
+            spec = self._with_physics(load_bus_spec(path))
             sim = SimBus(spec, self._seed_sequence())
         except (BusSpecError, PlantError) as exc:
             raise LifecycleError(f"{self.name}: {what}: {exc}") from None
@@ -94,6 +109,23 @@ class SoemMasterComponent(TaskContext):
                         "(slaves %s; plants %s)", self.name, self.ifname, reason, path,
                         ", ".join(self._slaves), plants)
         return True
+
+    def _with_physics(self, spec: Any) -> Any:
+        """The bus spec with the ``physics`` overrides merged into its plants' overrides."""
+        extra: dict[str, dict[str, Any]] = {}
+        for item in self.physics:
+            key, eq, value = item.partition("=")
+            plant, dot, param = key.strip().partition(".")
+            self.require(bool(eq and dot and param), f"{self.name}: property physics has {item!r}: "
+                                                     "expected 'plant.param=value'")
+            self.require(plant in spec.plants, f"{self.name}: property physics names plant {plant!r}; the "
+                                               f"bus has {', '.join(spec.plants)}{suggest(plant, spec.plants)}")
+            extra.setdefault(plant, {})[param] = _parse_scalar(value.strip())
+        if not extra:
+            return spec
+        plants = {n: replace(ps, overrides={**(ps.overrides or {}), **extra.get(n, {})})
+                  for n, ps in spec.plants.items()}
+        return replace(spec, plants=plants)
 
     def _seed_sequence(self) -> np.random.SeedSequence:
         if self.seed >= 0:

@@ -449,3 +449,25 @@ def test_real_hardware_path_with_a_fake_pysoem(monkeypatch):
     assert soem.hardware.master.sent == 3  # one at configure, one per cycle
     with pytest.raises(DeployerError):
         soem.operation("injectFault")("frame_loss", "bus", 0.0, 1.0)
+
+
+def test_physics_overrides_reach_the_plants():
+    soem = SoemMasterComponent("Soem")
+    soem.physics = ["base.config=air", "torso.model=design"]
+    assert soem.configure(), soem.last_error
+    base, torso = soem.sim.plants["base"], soem.sim.plants["torso"]
+    assert type(base).__name__ == "MecanumBase" and type(torso).__name__ == "Torso"
+    assert base.air and torso.params["model"] == "design"
+
+
+def test_physics_override_errors_name_the_entry():
+    soem = SoemMasterComponent("Soem")
+    soem.physics = ["bsae.config=air"]
+    assert not soem.configure()
+    assert "property physics names plant 'bsae'" in soem.last_error and "did you mean: base" in soem.last_error
+    soem.physics = ["config=air"]
+    assert not soem.configure()
+    assert "expected 'plant.param=value'" in soem.last_error
+    soem.physics = ["base.nonsense=1"]
+    assert not soem.configure()
+    assert "nonsense" in soem.last_error
