@@ -123,13 +123,19 @@ class Engine:
             for a, b, data in list(g.subgraph(scc).edges(data=True)):
                 if not data["event"]:
                     g.remove_edge(a, b)
-                    cut.append(data["port"])
+                    cut.append((a, b, data))
         try:
             cycle = nx.find_cycle(g)
         except nx.NetworkXNoCycle:
-            if cut and cut != self._reported_cuts:
-                self._reported_cuts = cut
-                log.info("feedback read one tick late at: %s", ", ".join(sorted(cut)))
+            late = []
+            for a, b, data in cut:  # keep every polled edge the order can still honour
+                g.add_edge(a, b, **data)
+                if nx.has_path(g, b, a):
+                    g.remove_edge(a, b)
+                    late.append(data["port"])
+            if late and late != self._reported_cuts:
+                self._reported_cuts = late
+                log.info("feedback read one tick late at: %s", ", ".join(sorted(late)))
             return g
         names = [a for a, _ in cycle] + [cycle[0][0]]
         raise ScheduleError(

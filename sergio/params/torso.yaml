@@ -144,9 +144,9 @@ endstops:
 
 callipers:
   offset:
-    value: [-0.22986, -0.22312]
+    value: [-0.22312, -0.22986]
     unit: m
-    source: "tue-interfaces: calliper offsets (-0.22986, -0.22312): gas-spring length = reading + offset (InitCalipherToSpindle)"
+    source: "tue-interfaces: calliper offsets (-0.22986, -0.22312) in the board's channel order [trunk, leg] (the callipers are wired swapped; see docs/components/sergiocustom.md), here [leg, trunk]: gas-spring length = reading + offset (InitCalipherToSpindle)"
 
 initial:
   spindle_lengths:
