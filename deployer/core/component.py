@@ -54,6 +54,7 @@ class TaskContext(Service):
         self.last_error = ""
         self.property_aliases: dict[str, str] = {}
         self.pinned: dict[str, Any] = {}
+        self._reported: set[str] = set()
         self._declare()
         self.add_lifecycle_operations()
         self.state = State.PreOperational
@@ -174,6 +175,7 @@ class TaskContext(Service):
         """Stopped -> Running when ``start_hook`` accepts."""
         if not self._check("start"):
             return False
+        self._reported.clear()
         if self._guarded(self.start_hook, "start"):
             self.state = State.Running
             self._triggered = False
@@ -283,6 +285,19 @@ class TaskContext(Service):
     def _update_op(self) -> bool:
         self.step()
         return self.state in (State.Running, State.RunTimeError)
+
+    def report_once(self, key: str, message: str, level: int = logging.WARNING) -> bool:
+        """Log ``message`` (prefixed with the component's name) the first time the problem
+        ``key`` occurs since the last start; True if it was logged.
+
+        A component fed bad data at 1 kHz must not flood the log: one message per problem
+        is what an operator can act on.
+        """
+        if key in self._reported:
+            return False
+        self._reported.add(key)
+        log.log(level, "%s: %s (reported once until the next start)", self.name, message)
+        return True
 
     def require(self, condition: bool, message: str) -> None:
         """Raise LifecycleError(message) unless ``condition``: for configure/start checks."""

@@ -91,3 +91,13 @@ def test_exception_in_configure_enters_exception():
     c = make(State.PreOperational, explode=["configure"])
     assert c.configure() is False
     assert c.state == State.Exception and "configure exploded" in c.last_error
+
+
+def test_report_once_until_the_next_start(caplog):
+    c = make(State.Running)
+    with caplog.at_level("WARNING", logger="deployer"):
+        assert c.report_once("nan", "input in has NaN")
+        assert not c.report_once("nan", "input in has NaN")
+        c.stop(); c.start()
+        assert c.report_once("nan", "input in has NaN")
+    assert [r.getMessage() for r in caplog.records].count("h: input in has NaN (reported once until the next start)") == 2
