@@ -1,0 +1,1 @@
+"""Model validation and analysis: generic tools usable on any logs (`diagnose`)."""

@@ -1,0 +1,66 @@
+"""Noise level and significance: when a smaller residual is more than fitted noise."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy import stats
+
+from validate.derivatives import States
+
+ALPHA = 1e-3          # significance level of one candidate's test
+MIN_GAIN = 0.02       # and it must shrink the rms residual by at least 2 %
+STRUCTURE_RATIO = 1.5  # residual variance over white-noise variance that counts as structure
+
+
+def rms(x: np.ndarray) -> float:
+    """Root mean square of an array (0 for an empty one)."""
+    return float(np.sqrt(np.mean(x**2))) if x.size else 0.0
+
+
+def noise_variance(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
+    """Estimate the white-noise variance of a residual from its second differences.
+
+    The second difference of white noise has variance 6*sigma^2, while a slowly
+    varying structure (an effect still unmodelled) hardly contributes, so this
+    estimate does not grow with what remains to be explained.
+    """
+    total, count = 0.0, 0
+    for seg in states.segments:
+        r = residual[seg]
+        m = mask[seg]
+        both = m[2:] & m[1:-1] & m[:-2]
+        d2 = (r[2:] - 2.0 * r[1:-1] + r[:-2])[both]
+        total += float(d2 @ d2)
+        count += int(d2.size)
+    return total / (6.0 * count) if count else 0.0
+
+
+def p_value(rss_before: float, rss_after: float, dof: int, noise_var: float) -> float:
+    """Chance that pure noise lowers the rss by this much with ``dof`` more parameters."""
+    if dof <= 0 or noise_var <= 0.0:
+        return 0.0 if rss_after < rss_before else 1.0
+    return float(stats.chi2.sf((rss_before - rss_after) / noise_var, dof))
+
+
+def gain(rss_before: float, rss_after: float) -> float:
+    """Relative reduction of the rms residual: 1 - rms_after / rms_before."""
+    if rss_before <= 0.0:
+        return 0.0
+    return 1.0 - math.sqrt(max(rss_after, 0.0) / rss_before)
+
+
+def significant(rss_before: float, rss_after: float, dof: int, noise_var: float) -> bool:
+    """Tell whether the improvement is both statistically and practically significant."""
+    return (p_value(rss_before, rss_after, dof, noise_var) < ALPHA
+            and gain(rss_before, rss_after) >= MIN_GAIN)
+
+
+def structure_ratio(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
+    """Residual variance over its white-noise variance: about 1 when only noise is left."""
+    r = residual[mask]
+    noise = noise_variance(residual, states, mask)
+    if noise <= 0.0:
+        return math.inf if float(r @ r) > 0.0 else 1.0
+    return float(np.mean(r**2)) / noise
