@@ -1,7 +1,6 @@
-"""Make tests/ (the shared harness) and this directory (filters_support) importable."""
+"""Put this directory on sys.path for ``filters_support`` (tests/ itself: tests/conftest.py)."""
 import sys
 from pathlib import Path
 
-for _p in (Path(__file__).parents[2], Path(__file__).parent):
-    if str(_p) not in sys.path:
-        sys.path.insert(0, str(_p))
+if str(Path(__file__).parent) not in sys.path:
+    sys.path.append(str(Path(__file__).parent))

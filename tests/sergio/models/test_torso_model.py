@@ -233,7 +233,9 @@ def test_end_stops_stop():
 def test_callipers_let_the_real_init_component_recover_the_pose(l1, l2):
     t = Torso(overrides={"initial.spindle_lengths": [l1, l2]})
     reading = t.sensors()["calipers"]               # [leg, trunk], before the bus wraps them
-    x_leg, x_trunk = reading + np.array([-0.22986, -0.22312])   # offset_caliphers
+    # offset_caliphers (-0.22986, -0.22312) are in the board's channel order [trunk, leg]
+    # (the callipers are wired swapped), so the leg's offset is -0.22312
+    x_leg, x_trunk = reading + np.array([-0.22312, -0.22986])
     q0 = math.acos((x_leg**2 - 0.157277) / -0.102398) - 0.756629
     q2 = math.acos((x_trunk**2 - 0.154980) / -0.060929) + 0.220697
     q0_true, q2_true = t.joint_angles()
