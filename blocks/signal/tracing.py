@@ -1,6 +1,8 @@
 """Signal::Tracing: record vector inputs to a CSV file, streaming."""
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
@@ -16,7 +18,10 @@ class Tracing(TaskContext):
     samples in memory until stop, so a failure or Ctrl-C loses nothing; ``buffersize``
     still bounds the number of rows (0: unbounded). Columns are named after the
     output port feeding each input (``Controller.jointErrors[0]``), time comes from
-    the engine clock.
+    the engine clock. Stop pushes the rows to disk and keeps the file open: a start
+    after it (a supervisor restarting the part after a safety trip) appends to the same
+    file instead of overwriting the log of the trip; cleanup closes it, and the next
+    start after a configure begins a new file.
     """
 
     vector_sizes = Property("array", [1.0], "size of each input vector, one entry per input")
@@ -36,8 +41,16 @@ class Tracing(TaskContext):
                        for i, s in enumerate(sizes)]
         return True
 
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.log: CsvLog | None = None
+
     def start_hook(self) -> bool:
-        self.log = CsvLog(self.filename)
+        if self.log is not None and (self.log.path != Path(self.filename) or self.log.closed):
+            self.log.close()
+            self.log = None
+        if self.log is None:
+            self.log = CsvLog(self.filename)
         return True
 
     def update_hook(self) -> None:
@@ -69,4 +82,10 @@ class Tracing(TaskContext):
         self.log.add(self.time(), values, complete)
 
     def stop_hook(self) -> None:
-        self.log.close()
+        if self.log is not None:
+            self.log.flush()
+
+    def cleanup_hook(self) -> None:
+        if self.log is not None:
+            self.log.close()
+            self.log = None

@@ -3,12 +3,18 @@
 Rows go straight to a buffered file, so a one-hour run costs no memory; the header is
 fixed once every recorded port has produced a sample (rows before that are held and
 padded with NaN). ``flush`` is safe to call at any time: on a failure, a safety trip
-or Ctrl-C the file holds everything up to the last completed tick.
+or Ctrl-C the file holds everything up to the last completed tick. Every open log is
+pushed to disk when the runtime logs an error (a component failed, a safety tripped)
+and when the interpreter exits, so a process that dies after a fault keeps the samples
+before it.
 """
 from __future__ import annotations
 
+import atexit
 import csv
+import logging
 import math
+import weakref
 from pathlib import Path
 from typing import IO, Any
 
@@ -16,6 +22,38 @@ from .ports import InputPort, Port
 from .types import flatten
 
 _HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
+
+_OPEN: weakref.WeakSet = weakref.WeakSet()   # every CsvLog not closed yet
+_hooked = False
+
+
+def flush_all() -> None:
+    """Push the rows every open CSV log has written to disk (never raises). Rows still
+    held for a header are left held: fixing the header early would drop the columns of
+    ports that have not delivered yet."""
+    for log in list(_OPEN):
+        try:
+            log.push()
+        except Exception:  # a full disk must not turn an error report into a crash
+            pass
+
+
+class _FlushOnError(logging.Filter):
+    """On the "deployer" logger: an error record flushes the open logs first. A filter,
+    not a handler, so the logging setup (and Python's last-resort output) is unchanged."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if record.levelno >= logging.ERROR:
+            flush_all()
+        return True
+
+
+def _hook() -> None:
+    global _hooked
+    if not _hooked:
+        _hooked = True
+        logging.getLogger("deployer").addFilter(_FlushOnError())
+        atexit.register(flush_all)
 
 
 class CsvLog:
@@ -29,6 +67,8 @@ class CsvLog:
         self.columns: list[str] | None = None
         self._held: list[tuple[float, dict[str, float]]] = []
         self.rows = 0
+        _OPEN.add(self)
+        _hook()
 
     def add(self, t: float, values: list[tuple[str, float]], complete: bool = True) -> None:
         """Append one row; ``complete`` says every source has produced a sample."""
@@ -70,12 +110,23 @@ class CsvLog:
             self._fix_header()
         self._file.flush()
 
+    @property
+    def closed(self) -> bool:
+        """True once ``close`` ran."""
+        return self._file is None
+
+    def push(self) -> None:
+        """Push the written rows to disk (held rows stay held)."""
+        if self._file is not None:
+            self._file.flush()
+
     def close(self) -> None:
         """Flush and close the file (idempotent)."""
         if self._file is not None:
             self.flush()
             self._file.close()
             self._file = None
+        _OPEN.discard(self)
 
 
 def _fmt(v: float) -> str:

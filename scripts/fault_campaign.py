@@ -1,0 +1,260 @@
+#!/usr/bin/env python3
+"""Fault campaign: every fault of the simulated bus against SERGIO's base and torso.
+
+Each case deploys sergio/base.ops or sergio/torso.ops unchanged, plays the part's test
+trajectory (thesis 2.4.2 and 3.6.3), injects one fault while the part moves and judges
+the run at the I/O boards (blocks/testing/campaign.py): detected or not and by what,
+time from the fault to the safe state (boards disabled, brakes holding), the largest
+board current from the detection on, false trips. Faults that endanger people (blocked
+or lifted wheel, encoder freeze while moving, disconnected motor) must be safe within
+100 ms; bursts of up to 3 lost frames must not trip, and the log says what they did to
+the errors. Exit status 1 if a requirement fails.
+
+By default each run stops a short window after the fault (a few simulated seconds);
+``--full`` plays every trajectory to its end (85 s base, 34 s torso per case: long).
+
+    python scripts/fault_campaign.py [--part base|torso|all] [--only wheel_lifted,...]
+                                     [--full] [--seed N] [--csv results.csv]
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import logging
+import math
+import sys
+import tempfile
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+from blocks.testing import FaultSpec, Recording, Scenario  # noqa: E402
+from blocks.testing.campaign import (DANGER, INFO, NO_TRIP, STOP, Outcome, assess,  # noqa: E402
+                                     deviation, format_table)
+
+DT = 0.001          # [s] SERGIO's loop period
+REACTION = 0.100    # [s] faults that endanger people: safe within this
+
+
+@dataclass
+class Part:
+    """One of SERGIO's loops and how the campaign drives it."""
+    name: str
+    script: Path
+    fault_at: float           # [s] when the faults start: the part is moving then
+    window: float             # [s] run this long after the fault start (short mode)
+    full: float               # [s] the whole test trajectory
+    errors: str               # the port the Safety checks the errors on
+    effort: str               # the control effort the Safety checks
+    record: list[str] = field(default_factory=list)
+
+
+BASE = Part("base", ROOT / "sergio" / "base.ops", fault_at=2.2, window=0.5, full=85.0,
+            errors="ErrorFilter.out", effort="Addition.out",
+            record=["Controller.jointErrors", "ErrorFilter.out", "Addition.out", "SlipIndicator.out",
+                    "Encoders.vel"])
+TORSO = Part("torso", ROOT / "sergio" / "torso.ops", fault_at=2.0, window=0.5, full=34.0,
+             errors="Controller.jointErrors", effort="OutputLimit.out",
+             record=["Controller.jointErrors", "OutputLimit.out", "Encoders.out"])
+
+
+@dataclass
+class Case:
+    """One run: a fault (or none), what it must do, and how long to run after it."""
+    part: Part
+    name: str
+    faults: list[FaultSpec]
+    category: str
+    after: float | None = None         # [s] run this long after the fault start (None: the part's window)
+    actions: list[tuple[float, str]] = field(default_factory=list)   # (t, script statement)
+
+
+def base_cases(p: Part) -> list[Case]:
+    f = p.fault_at
+    bursts = [Case(p, f"frame_loss bus {k} frame{'s' if k > 1 else ''}",
+                   [FaultSpec("frame_loss", "bus", f, k * DT)], NO_TRIP) for k in (1, 2, 3)]
+    return [
+        Case(p, "none (fault-free run)", [], NO_TRIP),
+        *bursts,
+        Case(p, "frame_loss bus 4 frames (thesis 3.6.3)", [FaultSpec("frame_loss", "bus", f, 4 * DT)], INFO),
+        Case(p, "frame_loss bus 100 ms", [FaultSpec("frame_loss", "bus", f, 0.1)], INFO),
+        Case(p, "encoder_freeze wheel1", [FaultSpec("encoder_freeze", "wheel1", f, 0.5)], DANGER),
+        Case(p, "encoder_jump wheel1 1000 counts", [FaultSpec("encoder_jump", "wheel1", f, 0.2)], INFO),
+        Case(p, "wheel_blocked wheel1", [FaultSpec("wheel_blocked", "wheel1", f, 0.5)], DANGER),
+        Case(p, "wheel_lifted wheel1", [FaultSpec("wheel_lifted", "wheel1", f, 0.5)], DANGER),
+        Case(p, "wheel_lifted wheel3", [FaultSpec("wheel_lifted", "wheel3", f, 0.5)], DANGER),
+        Case(p, "motor_disconnected wheel1", [FaultSpec("motor_disconnected", "wheel1", f, 0.5)], DANGER),
+        Case(p, "amplifier_offset wheel1 100 bits", [FaultSpec("amplifier_offset", "wheel1", f, 0.5)], INFO),
+        Case(p, "heartbeat_loss Slave_1001", [FaultSpec("heartbeat_loss", "Slave_1001", f, 1.2)], INFO,
+             after=1.3),
+        Case(p, "emergency_pressed ebutton1", [FaultSpec("emergency_pressed", "ebutton1", f, 0.2)], STOP),
+    ]
+
+
+def torso_cases(p: Part) -> list[Case]:
+    f = p.fault_at
+    bursts = [Case(p, f"frame_loss bus {k} frame{'s' if k > 1 else ''}",
+                   [FaultSpec("frame_loss", "bus", f, k * DT)], NO_TRIP) for k in (1, 2, 3)]
+    return [
+        Case(p, "none (fault-free run)", [], NO_TRIP),
+        *bursts,
+        Case(p, "frame_loss bus 4 frames (thesis 3.6.3)", [FaultSpec("frame_loss", "bus", f, 4 * DT)], INFO),
+        Case(p, "frame_loss bus 100 ms", [FaultSpec("frame_loss", "bus", f, 0.1)], INFO),
+        Case(p, "encoder_freeze legs", [FaultSpec("encoder_freeze", "legs", f, 0.5)], DANGER),
+        Case(p, "encoder_freeze trunk", [FaultSpec("encoder_freeze", "trunk", f, 0.5)], DANGER),
+        Case(p, "encoder_jump legs 1000 counts", [FaultSpec("encoder_jump", "legs", f, 0.2)], INFO),
+        Case(p, "motor_disconnected legs", [FaultSpec("motor_disconnected", "legs", f, 0.5)], DANGER),
+        Case(p, "motor_disconnected trunk", [FaultSpec("motor_disconnected", "trunk", f, 0.5)], DANGER),
+        Case(p, "amplifier_offset trunk 100 bits", [FaultSpec("amplifier_offset", "trunk", f, 0.5)], INFO),
+        Case(p, "heartbeat_loss Slave_1003", [FaultSpec("heartbeat_loss", "Slave_1003", f, 1.2)], INFO,
+             after=1.3),
+        Case(p, "calliper_wrong legs 20 mm from t=0", [FaultSpec("calliper_wrong", "legs", 0.0, 1e3)], INFO),
+        Case(p, "brake_released legs, loop stopped", [FaultSpec("brake_released", "legs", f, 1e3)], INFO,
+             actions=[(f, 'Supervisor.StopBodyPart("spindle")')]),
+        Case(p, "emergency_pressed ebutton1", [FaultSpec("emergency_pressed", "ebutton1", f, 0.2)], STOP),
+    ]
+
+
+def _supervisor_watches(sc: Scenario, part_name: str) -> None:
+    sup = lambda run: run.engine.components["Supervisor"]  # noqa: E731
+    sc.watch("part_not_operational", lambda run: sup(run).parts[part_name].state != "Operational")
+    sc.watch("bus_down", lambda run: bool(sup(run).bus_down))
+
+
+def run_case(case: Case, full: bool, seed: int, logdir: Path) -> Recording:
+    """Deploy the case's script with its fault and run it."""
+    p = case.part
+    sets = {"Log.filename": str(logdir / f"{p.name}_log.csv")}
+    sc = Scenario(p.script, sets=sets, record=p.record, seed=seed)
+    sc.faults(case.faults)
+    for t, stmt in case.actions:
+        sc.at(t, stmt)
+    part_name = "base" if p.name == "base" else "spindle"
+    _supervisor_watches(sc, part_name)
+    soem = lambda run: run.engine.components["Soem"].sim  # noqa: E731
+    if p.name == "base":
+        sc.watch("wheel_speeds", lambda run: soem(run).plants["base"].truth()["wheel_speeds"])
+        sc.watch("robot_velocity", lambda run: soem(run).plants["base"].truth()["velocity"])
+    else:
+        sc.watch("spindle_lengths", lambda run: soem(run).plants["torso"].truth()["spindle_lengths"])
+    after = case.after if case.after is not None else p.window
+    return sc.run(p.full if full else p.fault_at + after)
+
+
+def note_for(case: Case, rec: Recording, baseline: Recording | None) -> str:
+    """What the fault did, in one line: for bursts what they did to the errors."""
+    p = case.part
+    f = case.faults[0] if case.faults else None
+    if f is None:
+        e = np.nanmax(np.abs(rec.signals[p.errors]), axis=0)
+        return f"max |{p.errors}| {np.array2string(e, precision=4)}"
+    k0 = rec.index(f.start)
+    if f.kind == "frame_loss" and baseline is not None:
+        de = deviation(rec, baseline, p.errors, f.start, 0.3)
+        du = deviation(rec, baseline, p.effort, f.start, 0.3)
+        peak = np.nanmax(np.abs(rec.signals[p.errors][k0:k0 + 300]), axis=0)
+        return (f"{p.errors} peak {np.array2string(peak, precision=4)} (changed by up to "
+                f"{np.array2string(de, precision=4)}), {p.effort} changed by up to "
+                f"{np.array2string(du, precision=0)} bits")
+    if p.name == "base":
+        s = np.nanmax(np.abs(rec.signals["SlipIndicator.out"][k0:, 0]))
+        w = rec.signals["wheel_speeds"]
+        i = int(f.target[-1]) - 1 if f.target.startswith("wheel") else 0
+        return (f"max |slip| {s:.2f} rad/s; wheel{i + 1} true speed {w[k0, i]:.2f} -> "
+                f"max {np.nanmax(np.abs(w[k0:, i])):.2f} rad/s")
+    lengths = rec.signals["spindle_lengths"]
+    if case.actions:    # the loop was stopped: with the brakes holding nothing should move
+        drift = np.nanmax(np.abs(lengths[k0:] - lengths[k0]), axis=0) * 1000
+        return f"spindles moved {np.array2string(drift, precision=2)} mm after the stop"
+    extra = ""
+    if f.kind == "calliper_wrong":
+        enc = rec.signals["Encoders.out"]
+        k = rec.index(1.0)
+        extra = f"; encoders - truth at 1 s {np.array2string((enc[k] - lengths[k]) * 1000, precision=1)} mm"
+    if baseline is None:
+        return extra.lstrip("; ")
+    dev = deviation(rec, baseline, "spindle_lengths", f.start, rec.t[-1] - f.start + DT) * 1000
+    return f"spindles off the fault-free run by up to {np.array2string(dev, precision=2)} mm{extra}"
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--part", choices=["base", "torso", "all"], default="all")
+    ap.add_argument("--only", help="comma-separated words: run only the cases whose name has one")
+    ap.add_argument("--full", action="store_true", help="play every test trajectory to its end")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--csv", help="also write the table to this CSV file")
+    args = ap.parse_args(argv)
+    logging.basicConfig(level=logging.WARNING, format="[deployer] %(message)s")
+    logging.getLogger("deployer").setLevel(logging.ERROR)   # the table says what happened
+
+    parts = {"base": [BASE], "torso": [TORSO], "all": [BASE, TORSO]}[args.part]
+    words = [w.strip() for w in args.only.split(",")] if args.only else []
+    results: list[tuple[Part, Outcome]] = []
+    ok = True
+    with tempfile.TemporaryDirectory(prefix="fault_campaign_") as tmp:
+        for p in parts:
+            if not p.script.exists():
+                print(f"{p.name}: {p.script} not found, skipped")
+                continue
+            cases = base_cases(p) if p.name == "base" else torso_cases(p)
+            selected = [c for c in cases if not words or any(w in c.name for w in words)]
+            baseline: Recording | None = None
+            if selected:   # the fault-free run: the reference the notes compare against
+                t0 = time.perf_counter()
+                baseline = run_case(cases[0], args.full, args.seed, Path(tmp))
+                if not words or any(not c.faults for c in selected):
+                    out = assess(baseline, f"{p.name}: {cases[0].name}", None, NO_TRIP,
+                                 note=note_for(cases[0], baseline, None))
+                    results.append((p, out))
+                    ok &= out.ok
+                    print(f"  ran {p.name}: {cases[0].name} ({time.perf_counter() - t0:.0f} s wall)",
+                          file=sys.stderr)
+            for case in selected:
+                if not case.faults:
+                    continue
+                t0 = time.perf_counter()
+                rec = run_case(case, args.full, args.seed, Path(tmp))
+                start = case.faults[0].start if case.faults[0].start > 0 else p.fault_at
+                if case.faults[0].start == 0.0:   # present from the start: judge the whole run
+                    start = 0.0
+                detectors = {"supervisor: part left Operational": rec["part_not_operational"] > 0.5,
+                             "supervisor: bus down (heartbeat)": rec["bus_down"] > 0.5}
+                end = max(f.start + f.duration for f in case.faults)
+                out = assess(rec, f"{p.name}: {case.name}", start, case.category, reaction=REACTION,
+                             detectors=detectors, note=note_for(case, rec, baseline), end=end)
+                if case.actions:    # an operator's stop: safe from the stop on
+                    out.by = out.by if out.detected else "operator stop"
+                results.append((p, out))
+                ok &= out.ok
+                print(f"  ran {p.name}: {case.name} ({time.perf_counter() - t0:.0f} s wall)", file=sys.stderr)
+
+    outcomes = [o for _, o in results]
+    print()
+    print(format_table(outcomes))
+    print()
+    for o in outcomes:
+        if o.note:
+            print(f"{o.name}: {o.note}")
+    if args.csv:
+        with open(args.csv, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(["fault", "class", "detected", "by", "t_detect_ms", "t_safe_ms", "max_current_after_A",
+                        "false_trip", "ok", "requirement", "note"])
+            for o in outcomes:
+                w.writerow([o.name, o.category, o.detected, o.by, o.t_detect_ms, o.t_safe_ms,
+                            o.max_current_after, o.false_trip, o.ok, o.requirement, o.note])
+    print()
+    print("all requirements met" if ok else "SOME REQUIREMENTS FAILED")
+    return 0 if ok else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
