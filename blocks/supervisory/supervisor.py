@@ -217,7 +217,10 @@ class Supervisor(TaskContext):
 
     def _read_part_inputs(self, part: BodyPart) -> None:
         status, err = self.ports[f"{part.name}_error"].read()
-        if status == NewData and _flag(err) and part.state != ERROR:
+        # while an emergency button is pressed the power is cut: a safety tripping on the
+        # consequences (no current, a sagging joint) is not a fault of the part, which is
+        # Idle already and restored (its safety restarted) on release
+        if status == NewData and _flag(err) and part.state != ERROR and not self.emergency:
             self._to_error(part, f"{part.name}_error is true")
         status, done = self.ports[f"{part.name}_homingfinished"].read()
         if status == NewData and _flag(done) and part.state == HOMING:
@@ -248,7 +251,7 @@ class Supervisor(TaskContext):
             v = np.asarray(cmd, dtype=float).ravel()
         except (TypeError, ValueError):
             v = np.zeros(0)
-        if v.size != 2 or not np.all(np.isfinite(v)) or not all(float(x).is_integer() for x in v):
+        if v.size != 2 or not np.isfinite(v).all() or not all(float(x).is_integer() for x in v):
             self._warn_once("cmd", f"{self.name}: dashboardCmd must be [part number, command] "
                             f"(two whole numbers), got {list(v)}: ignored")
             return

@@ -325,16 +325,16 @@ def test_emergency_sends_every_part_idle_and_release_restores_the_operational_on
     assert r.state("head") == IDLE                      # it was homing, not operational
 
 
-def test_a_part_stopped_or_failed_during_the_emergency_is_not_restored():
+def test_a_part_stopped_during_the_emergency_is_not_restored_an_error_is_ignored():
     r = Rig()
     r.cmd(0, CMD_START)
     r.h.feed("spindle_homingfinished", True)
     r.h.step()
     r.button("Wired", True)
     r.cmd(1, CMD_STOP)
-    r.error("head")
+    r.error("head")  # the power cut's consequence, not a fault of the part
     r.button("Wired", False)
-    assert [r.state(p) for p in PARTS] == [IDLE, OPERATIONAL, ERROR]
+    assert [r.state(p) for p in PARTS] == [IDLE, OPERATIONAL, OPERATIONAL]
 
 
 def test_ebutton_status_reports_each_button():
@@ -506,6 +506,8 @@ class SupervisorMachine(RuleBasedStateMachine):
             self.m_start(p)
 
     def m_error(self, p):
+        if self.pressed:  # the power is cut: an error then is a consequence, ignored
+            return
         self.restore.discard(p)
         self.state[p] = ERROR
 
@@ -637,3 +639,18 @@ class SupervisorMachine(RuleBasedStateMachine):
 
 SupervisorMachine.TestCase.settings = settings(max_examples=50, stateful_step_count=40, deadline=None)
 TestSupervisorMachine = SupervisorMachine.TestCase
+
+
+def test_an_error_while_an_emergency_button_is_pressed_is_ignored():
+    """The power cut makes a safety trip (no current, a sagging joint): on release the
+    part comes back, as the contract's emergency rule says, instead of staying in Error."""
+    r = Rig()
+    r.sup.operation("StartBodyPart")("base")
+    r.h.step()
+    assert r.state("base") == OPERATIONAL
+    r.button("Wireless", True)
+    r.error("base", True)
+    assert r.state("base") == IDLE
+    r.error("base", False)
+    r.button("Wireless", False)
+    assert r.state("base") == OPERATIONAL
