@@ -39,11 +39,17 @@ def check_enable_reaches_the_boards(rec, safety: str = "Safety") -> None:
 
 
 def check_brakes_hold_when_disabled(rec, safety: str = "Safety") -> None:
+    # A RESTART from the dashboard stops and starts the Safety within one Supervisor
+    # update: enable is false for that one tick only, and DigitalOuts (event-driven, DATA
+    # connection) sees the true written after it. The amplifiers are off for that tick (see
+    # check_enable_reaches_the_boards); a brake, which takes tens of ms to act, is not asked
+    # to: it must hold once enable stays false for two ticks.
     off = ~rec.enable_of(safety)
-    got = ~rec.bus.lost[1:]
+    off = off[:-1] & off[1:]
+    got = ~rec.bus.lost[2:]
     held = rec.brakes_applied(safety)
-    bad = np.flatnonzero(off[:-1] & got & ~held[1:])
-    assert bad.size == 0, f"brakes released at t = {rec.t[bad[:5] + 1]} s with {safety}.enable false"
+    bad = np.flatnonzero(off[:-1] & got & ~held[2:])
+    assert bad.size == 0, f"brakes released at t = {rec.t[bad[:5] + 2]} s with {safety}.enable false"
 
 
 @settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
