@@ -109,6 +109,13 @@ def diagnose_axis(data: AxisData, nominal: EffortModel, validation: AxisData | N
     """Diagnose one axis log against a nominal model; return the report, selection and states."""
     states = prepare_states(data, nominal)
     validate_states = prepare_states(validation, nominal) if validation is not None else None
+    return diagnose_states(states, nominal, validate_states, keep_keys, data.name)
+
+
+def diagnose_states(states: States, nominal: EffortModel, validate_states: States | None = None,
+                    keep_keys: frozenset[str] = frozenset(), name: str = "data",
+                    ) -> tuple[dict[str, Any], Selection, States]:
+    """Diagnose already differentiated (and checked) states; the SERGIO modes enter here."""
     fit_mask, hold_mask = split_masks(states)
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
     before = residual(nominal, states)
@@ -116,7 +123,7 @@ def diagnose_axis(data: AxisData, nominal: EffortModel, validation: AxisData | N
     ratio = structure_ratio(after, states, fit_mask)
     report = {
         "data": {
-            "name": data.name,
+            "name": name,
             "samples": int(states.n),
             "fit_samples": int(fit_mask.sum()),
             "holdout_samples": int(hold_mask.sum()),

@@ -31,6 +31,23 @@ def shifted(states: States, delay: float, mask: np.ndarray | None = None
     return q, qd, qdd
 
 
+def _gravity_at(states: States, delay: float, mask: np.ndarray | None
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The states' own gravity columns (fixed, a, b) at t + delay, at ``mask`` samples."""
+    columns = states.gravity_columns
+    chosen = np.arange(states.n) if mask is None else np.nonzero(mask)[0]
+    if delay == 0.0:
+        return tuple(c[chosen] for c in columns)
+    out = tuple(np.empty(chosen.size) for _ in columns)
+    bounds = np.searchsorted(chosen, [seg.start for seg in states.segments] + [states.n])
+    for seg, lo, hi in zip(states.segments, bounds[:-1], bounds[1:]):
+        if hi > lo:
+            at = states.t[chosen[lo:hi]] + delay
+            for target, column in zip(out, columns):
+                target[lo:hi] = np.interp(at, states.t[seg], column[seg])
+    return out
+
+
 def regressors(
     states: States, delay: float, ripple_period: float, grav_a: float, grav_b: float,
     mask: np.ndarray | None = None,
@@ -55,9 +72,14 @@ def regressors(
     if q is None:
         cols.update(grav_a=zeros, grav_b=zeros, load_friction=zeros, ripple_s=zeros, ripple_c=zeros)
     else:
-        cos_q, sin_q = np.cos(q), np.sin(q)
-        cols["grav_a"], cols["grav_b"] = cos_q, -sin_q
-        cols["load_friction"] = np.abs(grav_a * cos_q - grav_b * sin_q) * sign
+        if states.gravity_columns is not None:
+            fixed, col_a, col_b = _gravity_at(states, delay, mask)
+            cols["grav_a"], cols["grav_b"] = col_a, col_b
+            cols["load_friction"] = np.abs(fixed + grav_a * col_a + grav_b * col_b) * sign
+        else:
+            cos_q, sin_q = np.cos(q), np.sin(q)
+            cols["grav_a"], cols["grav_b"] = cos_q, -sin_q
+            cols["load_friction"] = np.abs(grav_a * cos_q - grav_b * sin_q) * sign
         if ripple_period > 0.0:
             angle = 2.0 * np.pi * q / ripple_period
             cols["ripple_s"], cols["ripple_c"] = np.sin(angle), np.cos(angle)

@@ -1,8 +1,8 @@
 """The `diagnose` command: compare measured effort with a model and name what is missing.
 
 Subcommands register themselves in SUBCOMMANDS; `axis` is the generic
-single-axis diagnosis. `torso` and `base` (SERGIO logs) are to be added as
-further entries with their own add-arguments and run functions.
+single-axis diagnosis, `torso` and `base` diagnose SERGIO's own logs
+(``deployer sergio/*.ops --record``) against the nominal SERGIO model.
 """
 
 from __future__ import annotations
@@ -72,10 +72,86 @@ def _top_level_keys(path: str) -> frozenset[str]:
     return frozenset(data) if isinstance(data, dict) else frozenset()
 
 
-#: name -> (help, add arguments, run). Later: "torso", "base".
+def _add_sergio(parser: argparse.ArgumentParser, part: str) -> None:
+    parser.add_argument("log", metavar="LOG.csv", help=f"a log of deployer sergio/{part}.ops --record")
+    parser.add_argument("--validate", metavar="OTHER.csv",
+                        help="validate on this log (default: held-out blocks of LOG)")
+    parser.add_argument("--columns", metavar="SIGNAL=PORT,...",
+                        help="ports of the logical signals (position, command) if the script "
+                             "names them differently")
+    parser.add_argument("--set", action="append", default=[], metavar="PARAM=VALUE",
+                        help=f"override a parameter of the nominal model (sergio/params/{part}.yaml "
+                             "dotted names); may repeat")
+    parser.add_argument("--json", metavar="REPORT.json", help="also write the report as JSON")
+
+
+def _add_torso(parser: argparse.ArgumentParser) -> None:
+    _add_sergio(parser, "torso")
+    parser.add_argument("--model", choices=("design", "identified"), default="design",
+                        help="nominal torso model: the design estimate (thesis 3.4.1, default) "
+                             "or the identified one (3.4.3-3.4.5)")
+
+
+def _add_base(parser: argparse.ArgumentParser) -> None:
+    _add_sergio(parser, "base")
+
+
+def _overrides(items: list[str]) -> dict[str, str]:
+    out = {}
+    for item in items:
+        key, eq, value = item.partition("=")
+        if not eq or not key.strip():
+            raise DiagnoseError(f"--set {item!r}: expected PARAM=VALUE")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _write_json(path: str | None, report: dict[str, Any]) -> None:
+    if not path:
+        return
+    try:
+        Path(path).write_text(json.dumps(_finite(report), indent=2) + "\n", encoding="utf-8")
+    except OSError as exc:
+        raise DiagnoseError(f"{path}: cannot write: {exc.strerror or exc}") from None
+
+
+def _run_torso(args: argparse.Namespace) -> int:
+    from validate.sergio_log import actuators, read_log
+    from validate.sergio_report import format_sergio_report
+    from validate.sergio_torso import diagnose_torso, nominal_plant, read_torso
+
+    overrides = _overrides(args.set)
+    plant = nominal_plant(args.model, overrides)
+    chain = actuators(("legs", "trunk"))
+    torso = read_torso(read_log(args.log), chain, plant, args.columns)
+    other = read_torso(read_log(args.validate), chain, plant, args.columns) if args.validate else None
+    report = diagnose_torso(torso, plant, chain, other, overrides)
+    sys.stdout.write(format_sergio_report(report))
+    _write_json(args.json, report)
+    return 0
+
+
+def _run_base(args: argparse.Namespace) -> int:
+    from validate.sergio_base import diagnose_base, nominal_base, read_base
+    from validate.sergio_log import actuators, read_log
+    from validate.sergio_report import format_sergio_report
+
+    plant = nominal_base(_overrides(args.set))
+    chain = actuators(("wheel1", "wheel2", "wheel3", "wheel4"))
+    base = read_base(read_log(args.log), chain, plant, args.columns)
+    other = read_base(read_log(args.validate), chain, plant, args.columns) if args.validate else None
+    report = diagnose_base(base, plant, chain, other)
+    sys.stdout.write(format_sergio_report(report))
+    _write_json(args.json, report)
+    return 0
+
+
+#: name -> (help, add arguments, run).
 SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
                              Callable[[argparse.Namespace], int]]] = {
     "axis": ("diagnose one actuated axis against an effort model", _add_axis, _run_axis),
+    "torso": ("diagnose a SERGIO torso log against the nominal torso model", _add_torso, _run_torso),
+    "base": ("diagnose a SERGIO base log against the nominal base model", _add_base, _run_base),
 }
 
 

@@ -42,6 +42,10 @@ class States:
     segments: tuple[slice, ...]
     windows: tuple[int, ...]
     max_delay: float
+    #: (fixed, a, b) gravity-effort columns replacing cos q and -sin q: the gravity effort is
+    #: fixed + grav_a * a + grav_b * b (and ``u`` has the fixed part subtracted). The SERGIO
+    #: torso sets them from its kinematics; None for the plain axis model.
+    gravity_columns: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
 
     @property
     def has_position(self) -> bool:

@@ -169,7 +169,7 @@ def test_subprocess_console_entry_no_traceback(tmp_path):
 
 
 def test_subcommand_structure_is_ready_for_more():
-    assert list(SUBCOMMANDS) == ["axis"]
+    assert list(SUBCOMMANDS) == ["axis", "torso", "base"]
     parser = build_parser()
     with pytest.raises(SystemExit) as info:
         parser.parse_args([])
