@@ -1,7 +1,9 @@
 """Runtime overhead: nanoseconds per component update, port write/read and event trigger.
 
 Each figure is measured against an empty Python loop of the same length, in the same
-process, so the printed ratios mean something on a noisy shared machine.
+process, so the printed ratios mean something on a noisy shared machine: the best of 15
+short windows (a few milliseconds each), which the other processes' time slices mostly
+leave alone.
 """
 from __future__ import annotations
 
@@ -34,7 +36,7 @@ class _Source(TaskContext):
         self.out.write(self.sample)
 
 
-def _best(fn, n: int, repeat: int = 5) -> float:
+def _best(fn, n: int, repeat: int = 15) -> float:
     """Best-of-``repeat`` seconds per iteration of ``fn(n)``."""
     best = float("inf")
     for _ in range(repeat):
@@ -44,7 +46,7 @@ def _best(fn, n: int, repeat: int = 5) -> float:
     return best
 
 
-def measure(n: int = 20000) -> dict[str, float]:
+def measure(n: int = 5000) -> dict[str, float]:
     """Overheads in ns: ``empty_loop``, ``update``, ``write_read``, ``event_hop``."""
     def empty(k: int) -> None:
         for _ in range(k):
@@ -71,6 +73,9 @@ def measure(n: int = 20000) -> dict[str, float]:
     per_tick_10 = _best(ticks, n // 5)
     per_tick_0 = _best(ticks_one, n // 5)  # one stopped component: the tick's own cost
     update = (per_tick_10 - per_tick_0) / 10
+    e.fused = False  # the same graph on the plain loop over the plan
+    e.invalidate()
+    update_plain = (_best(ticks, n // 5) - per_tick_0) / 10
 
     a, b = TaskContext("a"), TaskContext("b")
     out, inp = a.add_output("out", "doubles"), b.add_input("in", "doubles")
@@ -101,16 +106,18 @@ def measure(n: int = 20000) -> dict[str, float]:
     hop = (per_chain - per_tick_0) / 10
     return {"empty_loop_ns": base * 1e9, "update_ns": update * 1e9, "write_read_ns": wr * 1e9,
             "event_hop_ns": hop * 1e9, "tick_ns": per_tick_0 * 1e9,
+            "update_plain_loop_ns": update_plain * 1e9,
             "update_vs_empty_loop": update / base, "event_hop_vs_empty_loop": hop / base}
 
 
 def report(figures: dict[str, float]) -> str:
     """A readable table of the figures."""
     return "\n".join([
-        "runtime overhead (best of 5, ns):",
+        "runtime overhead (best of 15, ns):",
         f"  empty Python loop iteration   {figures['empty_loop_ns']:9.1f}",
         f"  engine tick (one idle comp.)  {figures['tick_ns']:9.1f}",
         f"  component update              {figures['update_ns']:9.1f}   ({figures['update_vs_empty_loop']:.0f} x empty loop)",
+        f"  component update, plain loop  {figures['update_plain_loop_ns']:9.1f}   (the fused schedule off)",
         f"  port write + read (DATA)      {figures['write_read_ns']:9.1f}",
         f"  event hop (write, trigger, read, update) {figures['event_hop_ns']:9.1f}   "
         f"({figures['event_hop_vs_empty_loop']:.0f} x empty loop)",

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from deployer.core import TaskContext
+from deployer.core.types import all_finite
 
 from .discretise import Discrete, above_nyquist, nyquist
 
@@ -124,7 +125,7 @@ class InputGuard:
     def finite(self, port: str, x: np.ndarray) -> np.ndarray:
         """The mask of finite entries of ``x``; report the non-finite ones."""
         ok = np.isfinite(x)
-        if not ok.all():
+        if not all_finite(x):
             i = int(np.flatnonzero(~ok)[0])
             self.report(f"{port}:nan", f"input {port}[{i}] = {x[i]}: not a finite number")
         return ok

@@ -8,6 +8,7 @@ import numpy as np
 
 from deployer.core import (Input, InputPort, NewData, NoData, Output, Property, TaskContext,
                            component)
+from deployer.core.types import all_finite
 
 from . import checks
 from .discretise import (Prototype, lead_lag, low_pass_2, skewed_notch, tdf2_step, tustin,
@@ -184,7 +185,8 @@ class Controller(TaskContext):
         """``x``, NaN-filled when unusable, its non-finite entries reported."""
         if x is None:
             return np.full(size, np.nan)
-        self.guard.finite(name, x)
+        if not all_finite(x):
+            self.guard.finite(name, x)
         return x
 
     def update_hook(self) -> None:
@@ -196,7 +198,6 @@ class Controller(TaskContext):
         ref = np.concatenate([self._checked(p.name, self._read(p, p.size), p.size)
                               for p in self.ref_ports])
         err = ref - pos
-        ok = np.isfinite(err)
         self.references.write(ref)
         self.jointErrors.write(err)
         status, enabled = self.enable.read()
@@ -204,7 +205,7 @@ class Controller(TaskContext):
             self.out.write(np.zeros(n))
             return
         # a bad element outputs 0 and its filters hold their state; the others run on
-        active = None if ok.all() else ok
+        active = None if all_finite(err) else np.isfinite(err)
         u = self.gain * err
         for s in self.stages:
             u = tdf2_step(s.b, s.a, s.z, u, active=active)
@@ -212,4 +213,5 @@ class Controller(TaskContext):
             f = self._read(p, n)
             if f is not None:
                 u = u + np.where(self.guard.finite(p.name, f), f, 0.0)
-        self.out.write(np.where(ok, u, 0.0))
+        # u is a fresh array: written as it is when every element is good
+        self.out.write(u if active is None else np.where(active, u, 0.0))

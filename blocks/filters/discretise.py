@@ -186,6 +186,8 @@ def tdf2_step(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray,
     never take in a bad sample: it would poison every later output).
     """
     x = np.asarray(x, dtype=float)
+    if active is None and x.ndim == 1 and z.ndim == 2 and len(x) == len(z):
+        return _tdf2_floats(b, a, z, x)
     y = b[:, 0] * x + (z[:, 0] if z.shape[1] else 0.0)
     m = z.shape[1]
     new = np.empty_like(z)
@@ -199,3 +201,21 @@ def tdf2_step(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray,
     z[active] = new[active]
     return np.where(active, y, np.nan)
 
+
+
+def _tdf2_floats(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray) -> np.ndarray:
+    """``tdf2_step`` without a mask, on floats: numpy costs about a microsecond a call
+    on these short vectors. The same operations in the same order, so the same bits."""
+    bl, al, zl = b.tolist(), a.tolist(), z.tolist()
+    ys, new = [], []
+    for bi, ai, zi, xi in zip(bl, al, zl, x.tolist()):
+        m = len(zi)
+        yi = bi[0] * xi + (zi[0] if m else 0.0)
+        row = [bi[j + 1] * xi - ai[j + 1] * yi + zi[j + 1] for j in range(m - 1)]
+        if m:
+            row.append(bi[m] * xi - ai[m] * yi)
+        ys.append(yi)
+        new.append(row)
+    if z.size:
+        z[...] = new
+    return np.array(ys)

@@ -7,6 +7,7 @@ from typing import ClassVar
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext
+from deployer.core.types import all_finite
 
 from . import checks
 from .discretise import Discrete, Prototype, tdf2_step, tustin
@@ -75,7 +76,7 @@ class LtiFilter(TaskContext):
             self.out.write(np.full(n, self.bad_output))
             return
         ok = self.guard.finite("in", x)
-        if ok.all():
+        if all_finite(x):
             self.out.write(tdf2_step(self.b, self.a, self.z, x))
             return
         y = tdf2_step(self.b, self.a, self.z, x, active=ok)

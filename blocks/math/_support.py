@@ -10,7 +10,7 @@ from typing import Any
 import numpy as np
 
 from deployer.core import InputPort, OutputPort, TaskContext
-from deployer.core.types import lookup_type
+from deployer.core.types import all_finite, lookup_type
 
 log = logging.getLogger("deployer")
 
@@ -51,7 +51,7 @@ def checked_vector(complaints: Complaints, port: str, sample: Any, size: int) ->
         complaints.once(f"{port}:size", f"port {port} received {x.size} values, expected "
                         f"{size}: sample skipped")
         return None
-    if not np.all(np.isfinite(x)):
+    if not all_finite(x):
         complaints.once(f"{port}:nan", f"port {port} received a non-finite value {x.tolist()}: "
                         "sample skipped")
         return None

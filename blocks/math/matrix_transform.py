@@ -61,6 +61,7 @@ class MatrixTransform(TaskContext):
         # a property write stores a new array, so identity tells whether a row changed
         self._row_ids = [id(r) for r in rows]
         self._row_refs = rows
+        self._row_names = [f"function{i}" for i in range(1, len(rows) + 1)]
 
     def update_hook(self) -> None:
         status, x = self.in_.read()
@@ -69,7 +70,8 @@ class MatrixTransform(TaskContext):
         x = checked_vector(self.complaints, "in", x, self.Ncolumns)
         if x is None:
             return
-        rows = self._rows()
+        names = self._row_names
+        rows = [getattr(self, n) for n in names] if len(names) == self.Nrows else self._rows()
         if [id(r) for r in rows] != self._row_ids:  # a script changed a row while running
             bad = self._bad_row(rows)
             if bad:

@@ -77,9 +77,10 @@ class SmallerLarger(TaskContext):
             x = checked_vector(self.complaints, port.name, x, hi - lo)
             if x is None:
                 continue
+            xs = x.tolist()  # plain floats: the same comparisons without numpy scalars
             for k in range(lo, hi):
                 bound = self.bound_values[k]
-                result = bool(x[k - lo] < bound) if self.smaller[k] == 1 else bool(x[k - lo] > bound)
+                result = bool(xs[k - lo] < bound) if self.smaller[k] == 1 else bool(xs[k - lo] > bound)
                 self.outputs[k].write(Bool(result) if self.direct_to_ROS else result)
 
     def cleanup_hook(self) -> None:

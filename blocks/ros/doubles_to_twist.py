@@ -5,6 +5,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, TaskContext, component
 from deployer.core.msgs import Twist, Vector3
+from deployer.core.types import all_finite
 
 from ._once import OnceLog
 
@@ -33,7 +34,7 @@ class DoublesToTwist(TaskContext):
         if status != NewData:
             return
         x = np.asarray(x, dtype=float)
-        if x.shape != (3,) or not np.all(np.isfinite(x)):
+        if x.shape != (3,) or not all_finite(x):
             self._once.warning("in", f"{self.name}: input 'in' {x.tolist()} is not 3 finite values; "
                                "nothing written")
             return

@@ -7,6 +7,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import Odometry, Pose, Quaternion, Twist, Vector3
+from deployer.core.types import all_finite
 
 from ._once import OnceLog
 
@@ -57,7 +58,7 @@ class PublishOdometry(TaskContext):
         if status != NewData:
             return
         p = np.asarray(p, dtype=float)
-        if p.shape != (3,) or not np.all(np.isfinite(p)):
+        if p.shape != (3,) or not all_finite(p):
             # the pose holds; the next good sample continues from the last good one
             self._once.warning("pos", f"{self.name}: pos {p.tolist()} is not 3 finite values; ignored")
             return

@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core.types import all_finite
 
 from ._once import OnceLog
 
@@ -89,13 +90,13 @@ class ReadTwistMsg(TaskContext):
         except (AttributeError, TypeError, ValueError):
             self._once.warning("type", f"{self.name}: cmd_vel sample {msg!r} is not a Twist; ignored")
             return None
-        if not np.all(np.isfinite(v)):
+        if not all_finite(v):
             self._once.warning("nan", f"{self.name}: cmd_vel command {v.tolist()} is not finite; ignored")
             return None
         return v
 
     def _accept(self, v: np.ndarray, now: float) -> None:
-        if not self.following and np.max(np.abs(v)) > self.max_start_vel:
+        if not self.following and np.abs(v).max() > self.max_start_vel:
             if not self._refusing:
                 log.warning("%s: refusing to start at cmd_vel %s: above max_start_vel %g; waiting for a "
                             "smaller command", self.name, v.tolist(), self.max_start_vel)
@@ -104,7 +105,7 @@ class ReadTwistMsg(TaskContext):
         self._refusing = False
         self.following = True
         self._last_cmd_t = now
-        self.target = np.clip(v, -self.max_vel, self.max_vel)
+        self.target = v.clip(-self.max_vel, self.max_vel)
 
     def update_hook(self) -> None:
         now = self.time()
@@ -121,12 +122,25 @@ class ReadTwistMsg(TaskContext):
             log.info("%s: no cmd_vel for %g s: reference to zero", self.name, self.max_interval)
             self.following = False
             self.target = np.zeros(3)
-        if dt > 0:
+        if dt > 0 and self.max_acc.shape == self.max_vel.shape == self.target.shape == self.velocity.shape == (3,):
+            # the branch below on floats (numpy costs microseconds a call on 3 entries);
+            # both limits are positive (configure checks), so clipping has no ties at zero
+            new_l, acc_l = [], []
+            for t, v, a, m in zip(self.target.tolist(), self.velocity.tolist(),
+                                  self.max_acc.tolist(), self.max_vel.tolist()):
+                step = a * dt
+                d = t - v
+                w = t if abs(d) <= step else v + (-step if d < -step else step if d > step else d)
+                w = -m if w < -m else m if w > m else w
+                new_l.append(w)
+                acc_l.append((w - v) / dt)
+            new, acc = np.array(new_l), np.array(acc_l)
+        elif dt > 0:
             step = self.max_acc * dt
             diff = self.target - self.velocity
             # land exactly on the target (zero above all) once it is within one step
-            new = np.where(np.abs(diff) <= step, self.target, self.velocity + np.clip(diff, -step, step))
-            new = np.clip(new, -self.max_vel, self.max_vel)
+            new = np.where(np.abs(diff) <= step, self.target, self.velocity + diff.clip(-step, step))
+            new = new.clip(-self.max_vel, self.max_vel)
             acc = (new - self.velocity) / dt
         else:  # a second update within the same instant: nothing to integrate
             new, acc = self.velocity.copy(), np.zeros(3)

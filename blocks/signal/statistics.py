@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, Property, TaskContext, component, operation
+from deployer.core.types import all_finite
 
 
 @component("Signal::Statistics")
@@ -48,7 +49,7 @@ class Statistics(TaskContext):
         if status != NewData or self.time() < self.skip_time - 1e-12:
             return
         x = np.asarray(x, dtype=float)
-        if x.shape != (self.vector_size,) or not np.all(np.isfinite(x)):
+        if x.shape != (self.vector_size,) or not all_finite(x):
             self.nan_count += 1
             return
         self.count += 1

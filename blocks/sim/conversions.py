@@ -18,8 +18,8 @@ def command_bits(value: float, clamp: int) -> int:
     clamped to +-``clamp``; a non-finite value (bad data) gives 0."""
     if not math.isfinite(value):
         return 0
-    bits = int(round(value))
-    return max(-clamp, min(clamp, bits))
+    bits = int(round(value))  # conditionals below: this runs per channel and cycle
+    return -clamp if bits < -clamp else clamp if bits > clamp else bits
 
 
 def encoder_count(angle: float, counts_per_rev: float, sign: float = 1.0) -> int:
@@ -50,7 +50,7 @@ def adc_volts(volts: float, full_scale: float = 3.3, bits: int = 12) -> float:
     if not math.isfinite(volts):
         return 0.0
     raw = int(round(volts * (top / full_scale)))
-    raw = max(0, min(top, raw))
+    raw = 0 if raw < 0 else top if raw > top else raw
     return raw / top * full_scale
 
 

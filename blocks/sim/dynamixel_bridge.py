@@ -44,7 +44,8 @@ class DynamixelBridge(SimSlave):
         return (False, tuple(self.spec.initial))
 
     def sample(self, ctx: SampleContext, fs: FaultState, noise: np.ndarray) -> tuple:
-        moving = [bool(abs(g - p) > _AT_GOAL) and self.enabled for g, p in zip(self.goals, self.positions)]
+        moving = [bool(abs(g - p) > _AT_GOAL) and self.enabled
+                  for g, p in zip(self.goals.tolist(), self.positions.tolist())]
         return (AnalogMsg(self.positions.copy()), DigitalMsg(moving))
 
     def write(self, snapshot: tuple, fs: FaultState) -> None:

@@ -85,6 +85,15 @@ class TUeES030(SimSlave):
                     self._analog.append((flat, port, i, a.kind, a.params))
                 flat += 1
         self._n_analog = flat
+        self._analog_slices = []
+        k = 0
+        for port in _ANALOG_PORTS:
+            self._analog_slices.append((k, k + ES030_SIZES[port]))
+            k += ES030_SIZES[port]
+        self._drives = [(d, self.targets[d.target]) for d in spec.drives]
+        self._n_currents = ES030_SIZES["currents"]
+        self._n_douts = ES030_SIZES["digitalOuts"]
+        self._max_values = {out: ES030_SIZES[out] for out in ("analogOuts", "pwmDutyMotors")}
 
     def sample(self, ctx: SampleContext, fs: FaultState, noise: list[float]) -> tuple:
         spec, name = self.spec, self.name
@@ -102,7 +111,7 @@ class TUeES030(SimSlave):
         msgs: list[Any] = [EncoderMsg(c) for c in counts]
         msgs.append(DigitalMsg(list(spec.digital_ins)))
 
-        n_cur = ES030_SIZES["currents"]
+        n_cur = self._n_currents
         cn = spec.current_noise
         msgs.append(AnalogMsg(np.array([c + cn * z for c, z in zip(self.channel_currents, noise)])))
 
@@ -118,11 +127,10 @@ class TUeES030(SimSlave):
         for flat, port, i, kind, params in self._analog:
             v = self._volts(port, i, kind, params, ctx, fs)
             volts[flat] = adc_volts(v + an * noise[n_cur + flat], fsc, bits)
-        k = 0
-        for port in _ANALOG_PORTS:
-            n = ES030_SIZES[port]
-            msgs.append(AnalogMsg(np.array(volts[k:k + n])))
-            k += n
+        # one array, one view per port: a sample is never changed after it is written
+        board = np.array(volts)
+        for a, b in self._analog_slices:
+            msgs.append(AnalogMsg(board[a:b]))
         msgs.append(EncoderMsg(wrap_counter(int(round(ctx.t * 1000.0)), 16)))
         return tuple(msgs)
 
@@ -157,12 +165,13 @@ class TUeES030(SimSlave):
             return {}
         values = getattr(msg, "values", None)
         try:
-            vals = [float(v) for v in values]
+            # tolist: the same floats as float() of each entry, without numpy scalars
+            vals = [float(v) for v in (values.tolist() if isinstance(values, np.ndarray) else values)]
         except (TypeError, ValueError):
             self.complain_once(f"{out}:type", f"{out}: cannot read {type(values).__name__} as numbers; "
                                               "its channels are held at 0")
             return {}
-        if len(vals) > ES030_SIZES[out]:
+        if len(vals) > self._max_values[out]:
             self.complain_once(f"{out}:size", f"{out}: {len(vals)} values for {ES030_SIZES[out]} "
                                               "channels; the extra ones are ignored")
         if any(not math.isfinite(v) for v in vals):
@@ -174,19 +183,18 @@ class TUeES030(SimSlave):
         enable = bool(en) if isinstance(en, (bool, np.bool_)) else False
         bits = {"analogOuts": self._bits(self.in_analog, "analogOuts"),
                 "pwmDutyMotors": self._bits(self.in_pwm, "pwmDutyMotors")}
-        drive_bits = tuple(bits[d.output].get(d.channel, 0) for d in self.spec.drives)
+        drive_bits = tuple([bits[d.output].get(d.channel, 0) for d in self.spec.drives])
         dmsg = read_latest(self.in_digital)
         dvals = message_values(dmsg)
-        n = ES030_SIZES["digitalOuts"]
-        douts = tuple(bool(dvals[i]) if i < len(dvals) else False for i in range(n))
+        n = self._n_douts
+        douts = tuple([bool(dvals[i]) if i < len(dvals) else False for i in range(n)])
         return (enable, drive_bits, douts)
 
     def apply(self, record: tuple, fs: FaultState, act: Actuation) -> None:
         enable, drive_bits, douts = record
         self.digital_outs = douts if enable and not act.power_cut else (False,) * len(douts)
-        self.channel_currents = [0.0] * ES030_SIZES["currents"]
-        for d, b in zip(self.spec.drives, drive_bits):
-            tgt = self.targets[d.target]
+        self.channel_currents = [0.0] * self._n_currents
+        for (d, tgt), b in zip(self._drives, drive_bits):
             if not enable or act.power_cut or (fs.any and fs.has("motor_disconnected", d.target)):
                 current = 0.0
             else:

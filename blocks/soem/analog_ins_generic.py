@@ -7,6 +7,7 @@ import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import Float32MultiArray
+from deployer.core.types import all_finite
 
 log = logging.getLogger("deployer")
 
@@ -98,8 +99,8 @@ class AnalogInsGeneric(TaskContext):
                                 f"values, inport_dimensions says {dim}: holding the last good sample")
                 continue
             values = values[:dim]
-            bad = ~np.isfinite(values)
-            if bad.any():
+            if not all_finite(values):
+                bad = ~np.isfinite(values)
                 self._warn_once(f"nan{i}", f"{self.name}: {port.name} delivered non-finite values "
                                 f"{list(values)}: holding their last good value")
                 values = np.where(bad, self._latest[i], values)

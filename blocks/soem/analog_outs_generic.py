@@ -7,6 +7,7 @@ import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import AnalogMsg
+from deployer.core.types import all_finite
 
 log = logging.getLogger("deployer")
 
@@ -98,8 +99,8 @@ class AnalogOutsGeneric(TaskContext):
                                 f"input_sizes says {size}: its outputs go to 0")
                 self._values[i] = np.zeros(size)
                 continue
-            bad = ~np.isfinite(x)
-            if bad.any():
+            if not all_finite(x):
+                bad = ~np.isfinite(x)
                 self._warn_once(f"nan{i}", f"{self.name}: in{i + 1} delivered non-finite values "
                                 f"{list(x)}: those outputs go to 0")
                 x = np.where(bad, 0.0, x)

@@ -9,6 +9,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component, operation
 from deployer.core.errors import DeployerError
+from deployer.core.types import all_finite
 
 log = logging.getLogger("deployer")
 
@@ -175,7 +176,7 @@ class ReadEncoders(TaskContext):
         status, init = self.in_init.read()
         if status == NewData:
             values = np.asarray(init, dtype=float).ravel()
-            if values.size != self.n_encoders or not np.all(np.isfinite(values)):
+            if values.size != self.n_encoders or not all_finite(values):
                 self._warn_once("init", f"{self.name}: in_init delivered {values.size} values "
                                 f"{list(values)}; expected {self.n_encoders} finite ones: ignored")
                 return
@@ -210,7 +211,7 @@ class ReadEncoders(TaskContext):
         except (TypeError, ValueError):
             raise DeployerError(f"{self.name}.ResetEncoders expects an array of "
                                 f"{self.n_encoders} doubles, got {values!r}") from None
-        if arr.size != self.n_encoders or not np.all(np.isfinite(arr)):
+        if arr.size != self.n_encoders or not all_finite(arr):
             raise DeployerError(f"{self.name}.ResetEncoders expects {self.n_encoders} finite "
                                 f"values (one per encoder), got {list(arr)}")
         self._request_positions(arr)

@@ -11,6 +11,7 @@ import numpy as np
 
 from deployer.core import Output, Property, TaskContext, component
 from deployer.core.errors import suggest
+from deployer.core.types import all_finite
 
 from blocks.math._support import Complaints
 
@@ -43,7 +44,7 @@ class Trajectory:
             return values[0].copy()
         if t >= times[-1]:
             return values[-1].copy()
-        j = int(np.searchsorted(times, t, side="right"))  # times[j-1] <= t < times[j]
+        j = int(times.searchsorted(t, side="right"))  # times[j-1] <= t < times[j]
         w = (t - times[j - 1]) / (times[j] - times[j - 1])
         return values[j - 1] + w * (values[j] - values[j - 1])
 
@@ -60,7 +61,7 @@ def _table(times: Any, values: Any, what: str) -> Trajectory:
         raise ValueError(f"{what}: the table has no rows")
     if v.ndim != 2 or v.shape[0] != t.size:
         raise ValueError(f"{what}: {t.size} times but values of shape {v.shape}")
-    if not (np.all(np.isfinite(t)) and np.all(np.isfinite(v))):
+    if not (np.isfinite(t).all() and np.isfinite(v).all()):
         raise ValueError(f"{what}: the table holds NaN or inf")
     if np.any(np.diff(t) <= 0):
         k = int(np.flatnonzero(np.diff(t) <= 0)[0])
@@ -199,7 +200,7 @@ class TrajectoryPlayer(TaskContext):
             elif t >= end - 1e-9:
                 t, at_end = end, True
         values = src.sample(t)
-        if values.size != self.vector_size or not np.all(np.isfinite(values)):
+        if values.size != self.vector_size or not all_finite(values):
             self.complaints.once("values", f"trajectory gave {values.tolist()} at t={t:g} s, expected "
                                  f"{self.vector_size} finite values: holding the previous output")
         else:

@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
+from deployer.core.types import all_finite
 
 log = logging.getLogger("deployer")
 
@@ -158,7 +159,7 @@ class Safety(TaskContext):
         if v.size != size:
             self._trip(f"{port} delivered {v.size} values, {prop} is {size}")
             return None
-        if not np.all(np.isfinite(v)):
+        if not all_finite(v):
             self._trip(f"{port} delivered non-finite values {list(v)}")
             return None
         return v
@@ -167,8 +168,13 @@ class Safety(TaskContext):
         e = self._vector(x, self.Nj, "jointErrors", "Nj")
         if e is None:
             return
-        over = np.abs(e) > self.maxJointErrors
-        self._counts = np.where(over, self._counts + 1, 0)
+        limits = self.maxJointErrors
+        if isinstance(limits, np.ndarray) and limits.shape == e.shape == self._counts.shape:
+            # on floats: numpy costs microseconds a call on three entries
+            self._counts = np.array([c + 1 if abs(v) > m else 0 for v, m, c in
+                                     zip(e.tolist(), limits.tolist(), self._counts.tolist())], dtype=int)
+        else:
+            self._counts = np.where(np.abs(e) > limits, self._counts + 1, 0)
         for i in np.flatnonzero(self._counts > MAX_CONSECUTIVE_ERRORS):
             self._trip(f"joint error {i + 1} is {e[i]:g}, above {self.maxJointErrors[i]:g} for "
                        f"{self._counts[i]} consecutive samples")

@@ -11,6 +11,7 @@ from deployer.core import (Input, NewData, Output, Property, State, TaskContext,
                            operation)
 from deployer.core.errors import DeployerError, not_found, suggest
 from deployer.core.msgs import DiagnosticArray, DiagnosticStatus
+from deployer.core.types import all_finite
 
 log = logging.getLogger("deployer")
 
@@ -251,7 +252,7 @@ class Supervisor(TaskContext):
             v = np.asarray(cmd, dtype=float).ravel()
         except (TypeError, ValueError):
             v = np.zeros(0)
-        if v.size != 2 or not np.isfinite(v).all() or not all(float(x).is_integer() for x in v):
+        if v.size != 2 or not all_finite(v) or not all(float(x).is_integer() for x in v):
             self._warn_once("cmd", f"{self.name}: dashboardCmd must be [part number, command] "
                             f"(two whole numbers), got {list(v)}: ignored")
             return

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import time
+from array import array
 
 import numpy as np
 
@@ -44,7 +45,7 @@ class RealtimeClock(SimClock):
     def __init__(self, dt_ns: int = 1_000_000) -> None:
         super().__init__(dt_ns)
         self.start: float | None = None
-        self.lateness: list[float] = []
+        self.lateness = array("d")  # 8 bytes a tick: a one-hour real-time run keeps 29 MB
         self.misses = 0
 
     def wait_for_tick(self) -> None:
@@ -65,7 +66,7 @@ class RealtimeClock(SimClock):
 
     def stats(self) -> dict[str, float]:
         """Deadline misses and jitter (mean, p99, max) in seconds."""
-        lat = np.asarray(self.lateness) if self.lateness else np.zeros(1)
+        lat = np.frombuffer(self.lateness, dtype=float) if self.lateness else np.zeros(1)
         return {"ticks": len(self.lateness), "misses": self.misses,
                 "miss_ratio": self.misses / max(len(self.lateness), 1),
                 "jitter_mean": float(lat.mean()), "jitter_p99": float(np.percentile(lat, 99)),

@@ -246,13 +246,17 @@ class TaskContext(Service):
 
     def step(self) -> None:
         """Run one execution cycle as the activity would (update or error hook)."""
+        state = self.state
         try:
-            if self.state == State.Running:
+            if state is State.Running:
                 self.update_hook()
-            elif self.state == State.RunTimeError:
+            elif state is State.RunTimeError:
                 self.error_hook()
         except Exception as exc:
-            self._enter_exception(f"update failed: {type(exc).__name__}: {exc}", exc)
+            self._update_failed(exc)
+
+    def _update_failed(self, exc: Exception) -> None:
+        self._enter_exception(f"update failed: {type(exc).__name__}: {exc}", exc)
 
     def _trigger(self) -> None:
         self._triggered = True

@@ -26,6 +26,8 @@ from .topics import TopicBus
 
 log = logging.getLogger("deployer")
 
+_RUNNING, _RUNTIME_ERROR = State.Running, State.RunTimeError
+
 
 @dataclass(order=True)
 class _Scheduled:
@@ -37,8 +39,12 @@ class _Scheduled:
 class Engine:
     """Owns the components, the clock, the topic bus and the schedule."""
 
-    def __init__(self, realtime: bool = False) -> None:
+    def __init__(self, realtime: bool = False, fused: bool = True) -> None:
         self.components: dict[str, TaskContext] = {}
+        #: Run the schedule as one generated function (the default) or as the plain loop
+        #: over the plan; both make the same calls in the same order.
+        self.fused = fused
+        self._tick: Callable[[int], None] | None = None
         self.clock: SimClock = RealtimeClock() if realtime else SimClock()
         self.topics = TopicBus()
         self.exceptions: list[tuple[float, str, str]] = []
@@ -47,7 +53,7 @@ class Engine:
         self.exit_hooks: list[Callable[[], None]] = []
         self._scheduled: list[_Scheduled] = []
         self._seq = 0
-        self._plan: list[tuple[TaskContext, int, list[TaskContext]]] | None = None
+        self._plan: list[tuple[TaskContext, int, list[TaskContext], bool]] | None = None
         self.base_dt_ns = 1_000_000
         self._reported_cuts: list[str] = []
         self.seed = 0  # the run's seed: random sources and simulations derive theirs from it
@@ -175,8 +181,9 @@ class Engine:
             if act.slave:
                 continue
             stride = max(1, round(act.period * 1e9 / self.base_dt_ns)) if act.period > 0 else 0
-            plan.append((c, stride, slaves.get(name, [])))
+            plan.append((c, stride, slaves.get(name, []), type(c).step is TaskContext.step))
         self._plan = plan
+        self._tick = _fuse(plan) if self.fused else None
 
     # -- running -----------------------------------------------------------------------
     def now(self) -> float:
@@ -194,25 +201,46 @@ class Engine:
         if self._plan is None:
             self._build_plan()
         clock = self.clock
-        clock.wait_for_tick()
+        if clock.realtime:
+            clock.wait_for_tick()
         t = clock.now()
-        while self._scheduled and self._scheduled[0].time <= t + 1e-12:
-            self._scheduled.pop(0).action()
+        scheduled = self._scheduled
+        while scheduled and scheduled[0].time <= t + 1e-12:
+            scheduled.pop(0).action()
             if self._plan is None:
                 self._build_plan()
         k = clock.tick
-        running = (State.Running, State.RunTimeError)
-        for comp, stride, slaves in self._plan:  # type: ignore[union-attr]
-            if comp._triggered or (stride and k % stride == 0):
-                comp._triggered = False
-                if comp.state in running:
-                    comp.step()
-                    for s in slaves:
-                        if s.state in running:
-                            s.step()
+        if self._tick is not None and self.fused:
+            self._tick(k)
+        else:
+            self._run_plan(k)
         for hook in self.tick_hooks:
             hook(t)
         clock.tick += 1
+
+    def _run_plan(self, k: int) -> None:
+        """The plain schedule: one pass over the plan (``_fuse`` generates the same)."""
+        # TaskContext.step inlined for components that keep it (the hot loop of every
+        # run); State members are singletons, so ``is`` is the exact test
+        for comp, stride, slaves, inline in self._plan:  # type: ignore[union-attr]
+            if comp._triggered or (stride and k % stride == 0):
+                comp._triggered = False
+                state = comp.state
+                if state is _RUNNING:
+                    if inline:
+                        try:
+                            comp.update_hook()
+                        except Exception as exc:
+                            comp._update_failed(exc)
+                    else:
+                        comp.step()
+                elif state is _RUNTIME_ERROR:
+                    comp.step()
+                else:
+                    continue
+                for s in slaves:
+                    if s.state is _RUNNING or s.state is _RUNTIME_ERROR:
+                        s.step()
 
     def run(self, duration: float | None = None, progress: bool = False) -> str:
         """Run ticks until ``duration`` simulated seconds passed, a component asked to
@@ -263,3 +291,39 @@ class Engine:
         for hook in self.exit_hooks:
             hook()
         self.exit_hooks.clear()
+
+
+def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]]) -> Callable[[int], None]:
+    """Compile the plan into one straight-line function of the tick count: ``_run_plan``
+    unrolled, each component a constant of the function, a period of one tick without
+    its test. The same calls in the same order, so the same results."""
+    env: dict[str, object] = {"RUN": _RUNNING, "RTE": _RUNTIME_ERROR}
+    lines = ["def _tick(k):"]
+    for i, (comp, stride, slaves, inline) in enumerate(plan):
+        c = f"c{i}"
+        env[c] = comp
+        lines.append(f"    # {comp.name}")
+        pad = "        "
+        if stride == 1:
+            pad = "    "
+        elif stride:
+            lines.append(f"    if {c}._triggered or k % {stride} == 0:")
+        else:
+            lines.append(f"    if {c}._triggered:")
+        lines.append(f"{pad}{c}._triggered = False")
+        lines.append(f"{pad}st = {c}.state")
+        if inline:
+            lines += [f"{pad}if st is RUN:", f"{pad}    try:", f"{pad}        {c}.update_hook()",
+                      f"{pad}    except Exception as exc:", f"{pad}        {c}._update_failed(exc)",
+                      f"{pad}elif st is RTE:", f"{pad}    {c}.step()"]
+        else:
+            lines += [f"{pad}if st is RUN or st is RTE:", f"{pad}    {c}.step()"]
+        if slaves:
+            lines.append(f"{pad}if st is RUN or st is RTE:")
+            for j, s in enumerate(slaves):
+                env[f"s{i}_{j}"] = s
+                lines.append(f"{pad}    if s{i}_{j}.state is RUN or s{i}_{j}.state is RTE:")
+                lines.append(f"{pad}        s{i}_{j}.step()")
+    lines.append("    return None")
+    exec(compile("\n".join(lines), "<fused schedule>", "exec"), env)
+    return env["_tick"]  # type: ignore[return-value]

@@ -76,7 +76,7 @@ class Channel:
             return  # BUFFER full: the newest sample is dropped, no event
         inp = self.input
         if inp.event:
-            inp.owner._trigger()
+            inp.owner._triggered = True  # TaskContext._trigger, without the call
 
     def pop(self) -> tuple[bool, Any]:
         """Take the next new sample, if any."""
@@ -149,9 +149,17 @@ class OutputPort(Port):
         """Send a sample to every connection (a DATA connection keeps only the latest)."""
         self.last = sample
         for ch in self.channels:
-            ch.push(sample)
-        for s in self.sinks:
-            s.push(sample)
+            if ch.queue is None:  # Channel.push for DATA, inlined: this is the hot path
+                ch.value = sample
+                ch.new = True
+                inp = ch.input
+                if inp.event:
+                    inp.owner._triggered = True
+            else:
+                ch.push(sample)
+        if self.sinks:
+            for s in self.sinks:
+                s.push(sample)
 
 
 class InputPort(Port):
@@ -166,13 +174,18 @@ class InputPort(Port):
     def read(self) -> tuple[FlowStatus, Any]:
         """Return (NewData, sample) for new data, else (OldData, last sample) or (NoData, None)."""
         for ch in self.channels:
-            ok, sample = ch.pop()
-            if ok:
-                self.last = sample
+            if ch.queue is None:  # Channel.pop for DATA, inlined: this is the hot path
+                if ch.new:
+                    ch.new = False
+                    sample = self.last = ch.value
+                    return NewData, sample
+            elif ch.queue:
+                sample = self.last = ch.queue.popleft()
                 return NewData, sample
-        if self.last is None:
+        last = self.last
+        if last is None:
             return NoData, None
-        return OldData, self.last
+        return OldData, last
 
     def clear(self) -> None:
         """Forget the last sample and every queued one (RTT's ``clear``)."""

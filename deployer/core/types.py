@@ -1,6 +1,7 @@
 """The type registry: every value type a port or property can carry, by its RTT name."""
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, fields, is_dataclass
 from typing import Any
@@ -40,6 +41,18 @@ def lookup_type(name: str) -> TypeInfo:
         return _REGISTRY[name]
     except KeyError:
         raise not_found("type", name, "the type registry", [*_REGISTRY, *_ALIASES]) from None
+
+
+def all_finite(x: Any) -> bool:
+    """True when every entry of a sample of doubles is finite (no NaN, no inf).
+
+    Equal to ``bool(np.isfinite(x).all())``, several times faster on the short vectors
+    of a control loop (numpy's reductions cost microseconds a call): components check
+    every sample they receive.
+    """
+    if isinstance(x, np.ndarray) and x.dtype.kind == "f":
+        return all(map(math.isfinite, x.tolist() if x.ndim == 1 else x.ravel().tolist()))
+    return bool(np.isfinite(x).all())
 
 
 def type_names() -> list[str]:

@@ -65,10 +65,30 @@ def _coulomb(v_free: np.ndarray, impulse: np.ndarray) -> np.ndarray:
     return -np.minimum(np.maximum(v_free, -impulse), impulse)
 
 
+def _max(a: float, b: float) -> float:
+    """np.maximum on floats: the second operand on a tie (numpy's vector loops do so)."""
+    return a if a > b else b
+
+
+def _min(a: float, b: float) -> float:
+    """np.minimum on floats, likewise."""
+    return a if a < b else b
+
+
 # Slices of the state vector x.
 _TH_M, _TH_W, _E = slice(0, 4), slice(4, 8), slice(8, 12)
 _OM_M, _OM_W, _V = slice(12, 16), slice(16, 20), slice(20, 23)
 _N_X = 23
+
+
+def _clip_torques(t: np.ndarray, limit: Any) -> np.ndarray:
+    """``np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)``, on floats for a
+    positive limit (no tie at zero, so the same values, signed zeros included)."""
+    lim = np.broadcast_to(limit, t.shape).tolist()
+    if not all(m > 0.0 for m in lim):
+        return np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)
+    return np.array([(-m if v < -m else m if v > m else v) if math.isfinite(v) else 0.0
+                     for v, m in zip(t.tolist(), lim)])
 
 
 class MecanumBase:
@@ -153,6 +173,9 @@ class MecanumBase:
         self._roller_lhs: dict[tuple, np.ndarray] = {}
         self._mask_key: tuple | None = None
         self._mask_value = (np.zeros(4), np.zeros(4))
+        self._mask_lists: tuple[list[float], list[float]] = ([0.0] * 4, [0.0] * 4)
+        self._traction_list = np.broadcast_to(self.traction, (4,)).tolist()
+        self._motor_impulse: dict[float, list[float]] = {}
         self._slip_limit = self.traction / self.k_c if self.k_c > 0.0 else np.full(4, np.inf)
 
     # ----------------------------------------------------------------- bus interface
@@ -162,7 +185,7 @@ class MecanumBase:
         t = np.asarray(torques, dtype=float).reshape(-1)
         if t.size != 4:
             raise ValueError(f"MecanumBase: set_motor_torques needs 4 torques, got {t.size}")
-        self.tau = np.clip(np.where(np.isfinite(t), t, 0.0), -self.tau_max, self.tau_max)
+        self.tau = _clip_torques(t, self.tau_max)
 
     def step(self, dt: float) -> None:
         """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``."""
@@ -277,6 +300,7 @@ class MecanumBase:
         if key != self._mask_key:
             self._mask_key = key
             self._mask_value = (self._contact(), self._gripping())
+            self._mask_lists = (self._mask_value[0].tolist(), self._mask_value[1].tolist())
         return self._mask_value
 
     def _rates(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -312,32 +336,69 @@ class MecanumBase:
         return self._discrete[key]
 
     def _substep(self, h: float, phi: np.ndarray, gamma: np.ndarray, tau: np.ndarray) -> None:
-        x = phi @ self.x + gamma @ tau
+        # The element-wise part runs on floats (numpy costs a microsecond a call on these
+        # 4-vectors), the matrix products stay numpy's: the same operations in the same
+        # order as the array form, so the same bits. _max/_min keep numpy's choice of
+        # the second operand on a tie (it decides the sign of a zero).
+        xs = (phi @ self.x + gamma @ tau).tolist()
         contact, grip = self._mask
+        cl, gl = self._mask_lists
         # Coulomb friction of motors (brushes, gearbox) and wheels (rolling), implicit.
-        dm = _coulomb(x[_OM_M], h * self.fc_m / self.J_m)
-        dw = _coulomb(x[_OM_W], (h * self.fc_roll / self.J_w) * contact)
-        x[_OM_M] += dm
-        x[_TH_M] += 0.5 * h * dm
-        x[_OM_W] += dw
-        x[_TH_W] += 0.5 * h * dw
-        x[_E] += 0.5 * h * grip * dw
+        im = self._motor_impulse.get(h)
+        if im is None:
+            im = self._motor_impulse[h] = np.broadcast_to(h * self.fc_m / self.J_m, (4,)).tolist()
+        iw = ((h * self.fc_roll / self.J_w) * contact).tolist()
+        half = 0.5 * h
+        for i in range(4):
+            v, c = xs[12 + i], im[i]
+            d = -_min(_max(v, -c), c)
+            xs[12 + i] = v + d
+            xs[i] += half * d
+        for i in range(4):
+            v, c = xs[16 + i], iw[i]
+            d = -_min(_max(v, -c), c)
+            xs[16 + i] = v + d
+            xs[4 + i] += half * d
+            xs[8 + i] += (half * gl[i]) * d
         if not self.air:
-            vx, vy, wz = x[20], x[21], x[22]
+            vx, vy, wz = xs[20], xs[21], xs[22]
             # the robot frame turns with wphi (the linear part leaves this out)
-            dv = self._roller_impulse(h, x[_V], contact)
+            dv = self._roller_impulse(h, np.array(xs[20:23]), contact).tolist()
             dv[0] += h * wz * vy
             dv[1] -= h * wz * vx
-            x[_V] += dv
-            x[_E] -= (0.5 * h) * grip * (self.T @ dv)
-            if self.slipping.any() or grip.any():
+            for j in range(3):
+                xs[20 + j] += dv[j]
+            tdv = (self.T @ np.array(dv)).tolist()
+            for i in range(4):
+                xs[8 + i] -= (half * gl[i]) * tdv[i]
+            x = np.array(xs)
+            if self._traction_acts(x, xs, cl, gl):
                 self._traction(h, x, contact, grip)
-            vx, vy, wz = x[20], x[21], x[22]
-            px, py, pphi = self.pose
+                xs = x.tolist()
+            vx, vy, wz = xs[20], xs[21], xs[22]
+            px, py, pphi = self.pose.tolist()
             c, s = math.cos(pphi), math.sin(pphi)
             self.pose = np.array([px + h * (c * vx - s * vy), py + h * (s * vx + c * vy),
                                   pphi + h * wz])
-        self.x = x
+            self.x = x
+        else:
+            self.x = np.array(xs)
+
+    def _traction_acts(self, x: np.ndarray, xs: list[float], contact: list[float],
+                       grip: list[float]) -> bool:
+        """True when ``_traction`` would change anything: a gripping contact over the
+        limit or a slipping one on the floor (its own tests, on floats)."""
+        if any(s and c > 0.0 for s, c in zip(self.slipping.tolist(), contact)):
+            return True
+        if not any(grip):
+            return False
+        tv = (self.T @ x[_V]).tolist()
+        k_c, c_c, lim = self.k_c, self.c_c, self._traction_list
+        for i in range(4):
+            tau_c = k_c * xs[8 + i] + c_c * (xs[16 + i] - tv[i])
+            if grip[i] * (abs(tau_c) > lim[i]):
+                return True
+        return False
 
     def _traction(self, h: float, x: np.ndarray, contact: np.ndarray, grip: np.ndarray) -> None:
         """The traction limit mu N r: a gripping contact whose elastic torque exceeds it
@@ -382,12 +443,16 @@ class MecanumBase:
         there, so it settles instead of chattering."""
         if self.fc_roller == 0.0:
             return np.zeros(3)
-        ratio = (self.G @ v) * (1.0 / self.v_eps)
-        inside = (np.abs(ratio) < 1.0) & (contact > 0.0)
-        force = self.G.T @ ((-self.fc_roller) * contact * np.minimum(np.maximum(ratio, -1.0), 1.0))
-        key = (h, inside.tobytes())
+        # element-wise on floats (see _substep), the products by G stay numpy's
+        scale, fc = 1.0 / self.v_eps, -self.fc_roller
+        ratio = [r * scale for r in (self.G @ v).tolist()]
+        cl = self._mask_lists[0] if contact is self._mask_value[0] else contact.tolist()
+        inside_l = [abs(r) < 1.0 and c > 0.0 for r, c in zip(ratio, cl)]
+        force = self.G.T @ np.array([(fc * c) * _min(_max(r, -1.0), 1.0) for r, c in zip(ratio, cl)])
+        key = (h, bytes(inside_l))  # the bytes of the bool array the cache was keyed on
         lhs_inv = self._roller_lhs.get(key)
         if lhs_inv is None:
+            inside = np.array(inside_l)
             slope = inside * (self.fc_roller / self.v_eps)
             lhs_inv = np.linalg.inv(self.M + h * (self.G.T * slope) @ self.G)
             self._roller_lhs[key] = lhs_inv

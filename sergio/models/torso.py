@@ -36,6 +36,16 @@ from sergio.models.params import load_params
 DRIVES = ("legs", "trunk")
 
 
+def _clip_torques(t: np.ndarray, limit: Any) -> np.ndarray:
+    """``np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)``, on floats for a
+    positive limit (no tie at zero, so the same values, signed zeros included)."""
+    lim = np.broadcast_to(limit, t.shape).tolist()
+    if not all(m > 0.0 for m in lim):
+        return np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)
+    return np.array([(-m if v < -m else m if v > m else v) if math.isfinite(v) else 0.0
+                     for v, m in zip(t.tolist(), lim)])
+
+
 class Torso:
     """SERGIO's torso as a plant of the simulated bus: 2 motor torques in (legs, trunk), 2 motor angles out.
 
@@ -100,6 +110,9 @@ class Torso:
         self._k_es, self._c_es = self.k_es.tolist(), self.c_es.tolist()
         self._coulomb, self._dir = self.coulomb.tolist(), self.direction.tolist()
         self._prop, self._K_a = self.proportional.tolist(), self.K_a.tolist()
+        self._gain = np.broadcast_to(self.gain, (2,)).tolist()
+        self._load_constants = (float(self.g), self.link.tolist(), self.P.tolist(),
+                                float(self.com_offset), float(self.m_arms))
         self._springs = bool(np.any(self.n_springs > 0.0))
 
         self.t = 0.0
@@ -144,7 +157,7 @@ class Torso:
         t = np.asarray(torques, dtype=float).reshape(-1)
         if t.size != 2:
             raise ValueError(f"Torso: set_motor_torques needs 2 torques (legs, trunk), got {t.size}")
-        self.tau = np.clip(np.where(np.isfinite(t), t, 0.0), -self.tau_max, self.tau_max)
+        self.tau = _clip_torques(t, self.tau_max)
 
     def step(self, dt: float) -> None:
         """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``
@@ -156,8 +169,10 @@ class Torso:
         tau = np.where(self.disconnected, 0.0, self.tau).tolist()
         hold = self.brakes & ~self.brake_released
         brake = np.where(hold, self.brake_torque, 0.0).tolist()
+        l, v = self.l.tolist(), self.v.tolist()
         for _ in range(n_sub):
-            self._substep(h, tau, brake)
+            self._substep(h, tau, brake, l, v)
+        self.l, self.v = np.array(l), np.array(v)
         self.t += dt
 
     def motor_angles(self) -> np.ndarray:
@@ -211,8 +226,12 @@ class Torso:
 
     def gas_spring_lengths(self) -> np.ndarray:
         """[leg, trunk] gas-spring lengths [m] at the current pose."""
-        q0, q2 = self.joint_angles()
-        return np.array([geo.leg_gas_spring(q0)[0], geo.trunk_gas_spring(q2)[0]])
+        # geo's formulas on floats: the bus asks every cycle (calliper readings)
+        l1, l2 = self.l.tolist()
+        q0 = math.acos(min(1.0, max(-1.0, (l1 * l1 - geo.C1) / geo.C2))) - geo.C3
+        q2 = math.acos(min(1.0, max(-1.0, (l2 * l2 - geo.C4) / geo.C5))) + geo.C6
+        return np.array([math.sqrt(geo.GS1_A - geo.GS1_B * math.cos(q0 + geo.C9)),
+                         math.sqrt(geo.GS2_A - geo.GS2_B * math.cos(q2 - geo.GS2_OFFSET))])
 
     def joint_loads(self, q0: float, q2: float) -> np.ndarray:
         """Generalised forces [Q0, Q2] [Nm] of gravity and gas springs, dV/dq (eq. 3.36-3.37
@@ -221,10 +240,11 @@ class Torso:
         return self._joint_loads(float(q0), float(q1), float(dq1), float(q2))
 
     def _joint_loads(self, q0: float, q1: float, dq1: float, q2: float) -> np.ndarray:
-        g, (l1, l2, l3), (p1, p2, p3) = self.g, self.link, self.P
+        return np.array(self._joint_load_floats(q0, q1, dq1, q2))
+
+    def _joint_load_floats(self, q0: float, q1: float, dq1: float, q2: float) -> tuple[float, float]:
+        g, (l1, l2, l3), (p1, p2, p3), d3, m4 = self._load_constants
         a1, a2, a3 = q0, q1 - q0, q2 - q1 + q0
-        d3 = self.com_offset
-        m4 = self.m_arms
         c1, c2, c3, c3m = math.cos(a1), math.cos(a2), math.cos(a3 + d3), math.cos(a3)
         q_0 = g * ((p1 + l1 * m4) * c1 + (p2 * c2 + l2 * m4 * c2) * (dq1 - 1.0)
                    + (p3 * c3 + l3 * m4 * c3m) * (1.0 - dq1))
@@ -236,23 +256,28 @@ class Torso:
             force = self.spring_load + self.spring_rise * (self.gs_long - x) / (self.gs_long - self.gs_short)
             q_0 -= self.n_springs[0] * force[0] * dx[0]
             q_2 -= self.n_springs[1] * force[1] * dx[1]
-        return np.array([q_0, q_2])
+        return q_0, q_2
 
     def load_torques(self, l: np.ndarray) -> np.ndarray:
         """Motor torques [Nm] (legs, trunk) that statically balance gravity and gas springs
         at spindle lengths ``l``: joint load over dtheta_m/dq."""
-        q0, q2, lever1, lever2, q1, dq1 = geo.levers_and_knee(float(l[0]), float(l[1]))
-        return self._joint_loads(q0, q1, dq1, q2) / (self.gain * np.array([lever1, lever2]))
+        return np.array(self._load_floats(float(l[0]), float(l[1])))
+
+    def _load_floats(self, l1: float, l2: float) -> tuple[float, float]:
+        """``load_torques`` on floats, for the integrator."""
+        q0, q2, lever1, lever2, q1, dq1 = geo.levers_and_knee(l1, l2)
+        q_0, q_2 = self._joint_load_floats(q0, q1, dq1, q2)
+        return q_0 / (self._gain[0] * lever1), q_2 / (self._gain[1] * lever2)
 
     def friction_levels(self, load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Friction torque [Nm] resisting motion (up: lengthening, down), without brakes."""
         base = self.coulomb + self.proportional * np.abs(load)
         return base + self.direction, base - self.direction
 
-    def _substep(self, h: float, tau: np.ndarray, brake: np.ndarray) -> None:
-        # plain floats: two drives do not pay for numpy's per-call overhead
-        l, v = self.l.tolist(), self.v.tolist()
-        load = self.load_torques(self.l).tolist()
+    def _substep(self, h: float, tau: list[float], brake: list[float], l: list[float],
+                 v: list[float]) -> None:
+        # plain floats, updated in place: two drives do not pay for numpy's per-call overhead
+        load = self._load_floats(l[0], l[1])
         for i in (0, 1):
             li, vi = l[i], v[i]
             stop = 0.0
@@ -272,4 +297,3 @@ class Torso:
                 vi = 0.0                   # static friction (or the brake) holds
             v[i] = vi
             l[i] = li + h * vi
-        self.l, self.v = np.array(l), np.array(v)
