@@ -22,6 +22,7 @@ must agree to 1e-12.
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import time
 from collections.abc import Callable
@@ -46,6 +47,7 @@ TOLERANCE = 1e-12
 STATES = ("x", "v", "xi", "z1", "z2")
 
 
+@functools.lru_cache(maxsize=1)  # scipy's design is setup, not part of any timed loop
 def coefficients() -> dict[str, float]:
     """The scalar coefficients of the two state spaces (plant ZOH, Butterworth)."""
     a = np.array([[0.0, 1.0], [-STIFFNESS / MASS, -DAMPING / MASS]])
@@ -159,12 +161,12 @@ def _blocks(kind: str) -> dict[str, type[TaskContext]]:
         out = Output(kind)
 
         def update_hook(self) -> None:
-            k = self.k
+            a11, a12, a21, a22, b1, b2, c1, c2, d = self.abcd
             _, u = self.in_.read()
             z1, z2 = self.z1, self.z2
-            self.out.write(k["lc1"] * z1 + k["lc2"] * z2 + k["ld"] * u)
-            self.z1 = k["la11"] * z1 + k["la12"] * z2 + k["lb1"] * u
-            self.z2 = k["la21"] * z1 + k["la22"] * z2 + k["lb2"] * u
+            self.out.write(c1 * z1 + c2 * z2 + d * u)
+            self.z1 = a11 * z1 + a12 * z2 + b1 * u
+            self.z2 = a21 * z1 + a22 * z2 + b2 * u
 
     class Plant(TaskContext):
         """The ZOH mass-spring-damper: x = A x + B F (last tick's force); out = C x."""
@@ -173,13 +175,12 @@ def _blocks(kind: str) -> dict[str, type[TaskContext]]:
         out = Output(kind)
 
         def update_hook(self) -> None:
-            k = self.k
+            a11, a12, a21, a22, b1, b2, c1, c2 = self.abc
             status, f = self.force.read()
+            x, v = self.x, self.v
             if status != NoData:
-                x, v = self.x, self.v
-                self.x = k["pa11"] * x + k["pa12"] * v + k["pb1"] * f
-                self.v = k["pa21"] * x + k["pa22"] * v + k["pb2"] * f
-            self.out.write(k["pc1"] * self.x + k["pc2"] * self.v)
+                self.x, self.v = x, v = a11 * x + a12 * v + b1 * f, a21 * x + a22 * v + b2 * f
+            self.out.write(c1 * x + c2 * v)
 
     return {c.__name__: c for c in (Reference, Sum, Gain, Integrator, Clip, LowPass, Plant)}
 
@@ -207,13 +208,15 @@ class FrameworkLoop:
 
             ref = make("Reference", "ref",
                        value=np.array(REFERENCES) if c is None else REFERENCES[c])
-            plant = make("Plant", "plant", k=k, x=zero(), v=zero())
+            plant = make("Plant", "plant", x=zero(), v=zero(),
+                         abc=tuple(k[n] for n in ("pa11", "pa12", "pa21", "pa22", "pb1", "pb2", "pc1", "pc2")))
             err = make("Sum", "error", sign=-1.0)
             kp = make("Gain", "kp", k=KP)
             integ = make("Integrator", "integrator", xi=zero())
             ki = make("Gain", "ki", k=KI)
             pi = make("Sum", "pi", sign=1.0)
-            lp = make("LowPass", "lowpass", k=k, z1=zero(), z2=zero())
+            lp = make("LowPass", "lowpass", z1=zero(), z2=zero(),
+                      abcd=tuple(k[n] for n in ("la11", "la12", "la21", "la22", "lb1", "lb2", "lc1", "lc2", "ld")))
             gain = make("Gain", "gain", k=GAIN)
             clip = make("Clip", "clip")
             for a, b in [(ref.out, err.a), (plant.out, err.b), (err.out, kp.in_), (err.out, integ.in_),

@@ -3,8 +3,12 @@ from __future__ import annotations
 
 import time
 from array import array
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from .realtime import RealtimeSetup
 
 
 class SimClock:
@@ -47,6 +51,7 @@ class RealtimeClock(SimClock):
         self.start: float | None = None
         self.lateness = array("d")  # 8 bytes a tick: a one-hour real-time run keeps 29 MB
         self.misses = 0
+        self.setup: RealtimeSetup | None = None  # what the OS granted the run
 
     def wait_for_tick(self) -> None:
         """Block until the wall clock reaches this tick's deadline; record the lateness."""
@@ -76,4 +81,5 @@ class RealtimeClock(SimClock):
         s = self.stats()
         return (f"real time: {s['ticks']} ticks, {s['misses']} deadline misses "
                 f"({100 * s['miss_ratio']:.3f} %), jitter mean {s['jitter_mean'] * 1e6:.1f} us, "
-                f"p99 {s['jitter_p99'] * 1e6:.1f} us, max {s['jitter_max'] * 1e6:.1f} us")
+                f"p99 {s['jitter_p99'] * 1e6:.1f} us, max {s['jitter_max'] * 1e6:.1f} us"
+                + (f"; {self.setup.describe()}" if self.setup is not None else ""))

@@ -22,6 +22,8 @@ from .clock import RealtimeClock, SimClock
 from .component import TaskContext
 from .errors import ScheduleError
 from .lifecycle import State
+from .realtime import realtime_process, requested_priority
+from .specialise import specialise
 from .topics import TopicBus
 
 log = logging.getLogger("deployer")
@@ -244,10 +246,19 @@ class Engine:
 
     def run(self, duration: float | None = None, progress: bool = False) -> str:
         """Run ticks until ``duration`` simulated seconds passed, a component asked to
-        finish, or Ctrl-C; return why it ended."""
+        finish, or Ctrl-C; return why it ended. On the wall clock the process first asks
+        for what the real-time activities need (``realtime.realtime_process``)."""
         self.finish_reason = ""
         if self._plan is None:
             self._build_plan()
+        if not self.clock.realtime:
+            return self._run(duration, progress)
+        wanted = requested_priority(c.activity for c in self.components.values() if c.activity)
+        with realtime_process(wanted) as setup:
+            self.clock.setup = setup
+            return self._run(duration, progress)
+
+    def _run(self, duration: float | None, progress: bool) -> str:
         end = None if duration is None else self.now() + duration
         show = progress and sys.stderr.isatty() and end is not None
         last_shown = time.monotonic()
@@ -296,7 +307,8 @@ class Engine:
 def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]]) -> Callable[[int], None]:
     """Compile the plan into one straight-line function of the tick count: ``_run_plan``
     unrolled, each component a constant of the function, a period of one tick without
-    its test. The same calls in the same order, so the same results."""
+    its test, each update hook with its port statements specialised to the connections
+    (``specialise``). The same work in the same order, so the same results."""
     env: dict[str, object] = {"RUN": _RUNNING, "RTE": _RUNTIME_ERROR}
     lines = ["def _tick(k):"]
     for i, (comp, stride, slaves, inline) in enumerate(plan):
@@ -313,7 +325,12 @@ def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]]) -> Calla
         lines.append(f"{pad}{c}._triggered = False")
         lines.append(f"{pad}st = {c}.state")
         if inline:
-            lines += [f"{pad}if st is RUN:", f"{pad}    try:", f"{pad}        {c}.update_hook()",
+            hook = specialise(comp)
+            call = f"{c}.update_hook()"
+            if hook is not None:
+                env[f"h{i}"] = hook
+                call = f"h{i}()"
+            lines += [f"{pad}if st is RUN:", f"{pad}    try:", f"{pad}        {call}",
                       f"{pad}    except Exception as exc:", f"{pad}        {c}._update_failed(exc)",
                       f"{pad}elif st is RTE:", f"{pad}    {c}.step()"]
         else:

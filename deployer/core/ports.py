@@ -96,6 +96,7 @@ class Channel:
             self.output.channels.remove(self)
         if self in self.input.channels:
             self.input.channels.remove(self)
+        _rewired(self)
 
 
 class Port:
@@ -211,9 +212,18 @@ def connect(a: Port, b: Port, policy: ConnPolicy | None = None) -> Channel:
     ch = Channel(a, b, policy)
     a.channels.append(ch)
     b.channels.append(ch)
+    _rewired(ch)
     if policy.init and a.last is not None:
         ch.push(a.last)
     return ch
+
+
+def _rewired(ch: Channel) -> None:
+    # the fused schedule compiles hooks against the connections (core/specialise.py)
+    for port in (ch.output, ch.input):
+        engine = getattr(port.owner, "engine", None)
+        if engine is not None:
+            engine.invalidate()
 
 
 def check_compatible(out: OutputPort, inp: InputPort) -> None:
