@@ -62,6 +62,7 @@ def run_base(duration: float, seed: int = 0, extra: list[str] | None = None,
                    "exceptions": len(engine.exceptions), "printed": out.getvalue()}
         if engine.clock.realtime:
             figures["realtime"] = engine.clock.stats()
+            figures["realtime_setup"] = engine.clock.setup.describe() if engine.clock.setup else ""
         engine.shutdown()
         return figures
     finally:
