@@ -93,32 +93,23 @@ def _show(v: np.ndarray) -> str:
 
 
 class InputGuard:
-    """Turns run-time samples into vectors of the right size, complaining once per start."""
+    """Turns run-time samples into vectors of the right size, complaining once per start
+    (``TaskContext.report_once``)."""
 
     def __init__(self, comp: TaskContext) -> None:
         self.comp = comp
-        self.reported: set[str] = set()
-
-    def reset(self) -> None:
-        """Forget what was reported (at start)."""
-        self.reported.clear()
-
-    def report(self, key: str, message: str) -> None:
-        """Log ``message`` unless the problem ``key`` was reported since start."""
-        if key not in self.reported:
-            self.reported.add(key)
-            log.warning("%s: %s (reported once until the next start)", self.comp.name, message)
 
     def vector(self, port: str, sample: Any, n: int) -> np.ndarray | None:
         """``sample`` as a float vector of ``n`` entries (possibly NaN), or None if unusable."""
         try:
             x = np.asarray(sample, dtype=float)
         except (TypeError, ValueError):
-            self.report(f"{port}:type", f"input {port} received {type(sample).__name__}, "
-                                        f"not a vector of {n} doubles")
+            self.comp.report_once(f"{port}:type", f"input {port} received {type(sample).__name__}, "
+                                                  f"not a vector of {n} doubles")
             return None
         if x.ndim != 1 or x.size != n:
-            self.report(f"{port}:size", f"input {port} received {x.size} values, expected {n}")
+            self.comp.report_once(f"{port}:size",
+                                  f"input {port} received {x.size} values, expected {n}")
             return None
         return x
 
@@ -127,5 +118,5 @@ class InputGuard:
         ok = np.isfinite(x)
         if not all_finite(x):
             i = int(np.flatnonzero(~ok)[0])
-            self.report(f"{port}:nan", f"input {port}[{i}] = {x[i]}: not a finite number")
+            self.comp.report_once(f"{port}:nan", f"input {port}[{i}] = {x[i]}: not a finite number")
         return ok

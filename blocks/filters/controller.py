@@ -162,7 +162,6 @@ class Controller(TaskContext):
         self.require(self.enable.connected(), f"{self.name}: input enable is not connected: "
                      "the controller may only start with an enable signal (the Safety's)")
         self.reset()
-        self.guard.reset()
         return True
 
     def stop_hook(self) -> None:

@@ -40,10 +40,6 @@ class FeedForward(TaskContext):
         self.gains = {g: checks.sized(self, g, n) for g in self.GAINS}
         return True
 
-    def start_hook(self) -> bool:
-        self.guard.reset()
-        return True
-
     def update_hook(self) -> None:
         status, sample = self.vel_in.read()
         if status != NewData:

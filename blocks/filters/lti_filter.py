@@ -63,7 +63,6 @@ class LtiFilter(TaskContext):
 
     def start_hook(self) -> bool:
         self.reset()
-        self.guard.reset()
         return True
 
     def update_hook(self) -> None:

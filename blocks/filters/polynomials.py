@@ -56,7 +56,6 @@ class Polynomials(TaskContext):
             c[i, :self.orders[i] + 1] = checks.sized(self, name, self.orders[i] + 1,
                                                       f"orders[{i}] + 1")
         self.c = c
-        self.guard.reset()
         return True
 
     def update_hook(self) -> None:

@@ -3,13 +3,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core import Input, Output, Property, component
 
-from ._support import Complaints, checked_vector, size_error
+from ._support import size_error
+from .elementwise import Elementwise
 
 
 @component("MATH::Saturation")
-class Saturation(TaskContext):
+class Saturation(Elementwise):
     """Clamp each element of a vector to ``[lower, upper]``."""
 
     vector_size = Property("int", 1, "number of elements")
@@ -18,15 +19,6 @@ class Saturation(TaskContext):
 
     in_ = Input("doubles", name="in", event=True, size="vector_size", doc="signal")
     out = Output("doubles", size="vector_size", doc="min(max(in, lower), upper)")
-
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self.complaints = Complaints(self)
-
-    def configure_hook(self) -> bool:
-        self.require(self.vector_size >= 1,
-                     f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
-        return True
 
     def start_hook(self) -> bool:
         n = self.vector_size
@@ -40,17 +32,11 @@ class Saturation(TaskContext):
         self.require(bad.size == 0,
                      f"{self.name}: property lower exceeds upper at element(s) {bad.tolist()}: "
                      f"lower {self.lower.tolist()}, upper {self.upper.tolist()}")
-        self.complaints.clear()
-        return True
+        return super().start_hook()
 
-    def update_hook(self) -> None:
-        status, x = self.in_.read()
-        if status == NewData:
-            x = checked_vector(self.complaints, "in", x, self.vector_size)
-            if x is None:
-                return
-            if not len(self.lower) == len(self.upper) == self.vector_size:  # changed while running
-                self.complaints.once("bounds", f"{self.name}: lower/upper no longer have vector_size "
-                                     f"({self.vector_size}) entries: sample skipped")
-                return
-            self.out.write(np.minimum(np.maximum(x, self.lower), self.upper))
+    def apply(self, x: np.ndarray) -> np.ndarray | None:
+        if not len(self.lower) == len(self.upper) == self.vector_size:  # changed while running
+            self.complaints.once("bounds", f"{self.name}: lower/upper no longer have vector_size "
+                                 f"({self.vector_size}) entries: sample skipped")
+            return None
+        return np.minimum(np.maximum(x, self.lower), self.upper)

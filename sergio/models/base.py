@@ -36,6 +36,7 @@ from typing import Any, Mapping
 import numpy as np
 import scipy.linalg
 
+from sergio.models.motors import clip_torques
 from sergio.models.params import load_params
 
 WHEELS = ("wheel1", "wheel2", "wheel3", "wheel4")
@@ -79,16 +80,6 @@ def _min(a: float, b: float) -> float:
 _TH_M, _TH_W, _E = slice(0, 4), slice(4, 8), slice(8, 12)
 _OM_M, _OM_W, _V = slice(12, 16), slice(16, 20), slice(20, 23)
 _N_X = 23
-
-
-def _clip_torques(t: np.ndarray, limit: Any) -> np.ndarray:
-    """``np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)``, on floats for a
-    positive limit (no tie at zero, so the same values, signed zeros included)."""
-    lim = np.broadcast_to(limit, t.shape).tolist()
-    if not all(m > 0.0 for m in lim):
-        return np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)
-    return np.array([(-m if v < -m else m if v > m else v) if math.isfinite(v) else 0.0
-                     for v, m in zip(t.tolist(), lim)])
 
 
 class MecanumBase:
@@ -185,7 +176,7 @@ class MecanumBase:
         t = np.asarray(torques, dtype=float).reshape(-1)
         if t.size != 4:
             raise ValueError(f"MecanumBase: set_motor_torques needs 4 torques, got {t.size}")
-        self.tau = _clip_torques(t, self.tau_max)
+        self.tau = clip_torques(t, self.tau_max)
 
     def step(self, dt: float) -> None:
         """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``."""

@@ -31,19 +31,10 @@ from typing import Any, Mapping
 import numpy as np
 
 from sergio.models import torso_geometry as geo
+from sergio.models.motors import clip_torques
 from sergio.models.params import load_params
 
 DRIVES = ("legs", "trunk")
-
-
-def _clip_torques(t: np.ndarray, limit: Any) -> np.ndarray:
-    """``np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)``, on floats for a
-    positive limit (no tie at zero, so the same values, signed zeros included)."""
-    lim = np.broadcast_to(limit, t.shape).tolist()
-    if not all(m > 0.0 for m in lim):
-        return np.where(np.isfinite(t), t, 0.0).clip(-limit, limit)
-    return np.array([(-m if v < -m else m if v > m else v) if math.isfinite(v) else 0.0
-                     for v, m in zip(t.tolist(), lim)])
 
 
 class Torso:
@@ -157,7 +148,7 @@ class Torso:
         t = np.asarray(torques, dtype=float).reshape(-1)
         if t.size != 2:
             raise ValueError(f"Torso: set_motor_torques needs 2 torques (legs, trunk), got {t.size}")
-        self.tau = _clip_torques(t, self.tau_max)
+        self.tau = clip_torques(t, self.tau_max)
 
     def step(self, dt: float) -> None:
         """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``
