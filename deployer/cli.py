@@ -43,6 +43,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--record", metavar="FILE.csv", help="record ports to a CSV file")
     p.add_argument("--ports", metavar="A.p,B.q", help="ports to record (default: every output port)")
     p.add_argument("--record-period", type=float, metavar="S", help="recording period (default: every tick)")
+    p.add_argument("--profile", nargs="?", const=15, type=int, metavar="N",
+                   help="print the N components (default 15; 0: all) that take the most CPU time a tick")
     p.add_argument("--quiet", action="store_true", help="only warnings and errors")
     p.add_argument("--debug", action="store_true", help="debug log and Python tracebacks")
     p.add_argument("-i", "--interactive", action="store_true", help="open a console after the scripts")
@@ -65,6 +67,8 @@ class Run:
         self.args = args
         self.engine = Engine(realtime=args.realtime)
         self.engine.seed = args.seed
+        if getattr(args, "profile", None) is not None:
+            self.engine.start_profile()
         self.deployer = Deployer(args.DeployerName, self.engine)
         self.deployer.on_wait = self.run_engine
         self.ran = False
@@ -123,6 +127,8 @@ class Run:
             log.info("simulated %.3f s in %.3f s wall (%.1f x real time)", sim, self.wall, sim / self.wall)
         if self.engine.clock.realtime:
             print(self.engine.clock.report())
+        if self.engine.profile is not None:
+            print(self.engine.profile.report(self.args.profile, self.engine.clock.dt))
         if self.reporter is not None:
             log.info("recorded %d rows to %s", self.reporter.log.rows, self.args.record)
         for t, comp, msg in self.engine.exceptions:

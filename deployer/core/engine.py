@@ -22,6 +22,7 @@ from .clock import RealtimeClock, SimClock
 from .component import TaskContext
 from .errors import ScheduleError
 from .lifecycle import State
+from .profile import Profile
 from .realtime import realtime_process, requested_priority
 from .specialise import specialise
 from .topics import TopicBus
@@ -59,6 +60,7 @@ class Engine:
         self.base_dt_ns = 1_000_000
         self._reported_cuts: list[str] = []
         self.seed = 0  # the run's seed: random sources and simulations derive theirs from it
+        self.profile: Profile | None = None  # see start_profile
 
     # -- membership --------------------------------------------------------------------
     def add(self, comp: TaskContext) -> TaskContext:
@@ -84,6 +86,13 @@ class Engine:
             raise ScheduleError(f"{comp.name}: cannot change the activity of a running component")
         comp.activity = activity
         self.invalidate()
+
+    def start_profile(self) -> Profile:
+        """Time every component's turn from the next tick on (``deployer --profile``);
+        the schedule is the fused one, whatever ``fused`` says."""
+        self.profile = Profile()
+        self.invalidate()
+        return self.profile
 
     def invalidate(self) -> None:
         """Forget the schedule; it is rebuilt before the next tick."""
@@ -185,7 +194,7 @@ class Engine:
             stride = max(1, round(act.period * 1e9 / self.base_dt_ns)) if act.period > 0 else 0
             plan.append((c, stride, slaves.get(name, []), type(c).step is TaskContext.step))
         self._plan = plan
-        self._tick = _fuse(plan) if self.fused else None
+        self._tick = _fuse(plan, self.profile) if self.fused or self.profile is not None else None
 
     # -- running -----------------------------------------------------------------------
     def now(self) -> float:
@@ -212,12 +221,17 @@ class Engine:
             if self._plan is None:
                 self._build_plan()
         k = clock.tick
-        if self._tick is not None and self.fused:
+        prof = self.profile
+        t0 = time.perf_counter_ns() if prof is not None else 0
+        if self._tick is not None and (self.fused or prof is not None):
             self._tick(k)
         else:
             self._run_plan(k)
         for hook in self.tick_hooks:
             hook(t)
+        if prof is not None:
+            prof.tick_ns += time.perf_counter_ns() - t0
+            prof.ticks += 1
         clock.tick += 1
 
     def _run_plan(self, k: int) -> None:
@@ -304,17 +318,20 @@ class Engine:
         self.exit_hooks.clear()
 
 
-def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]]) -> Callable[[int], None]:
+def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]],
+          profile: Profile | None = None) -> Callable[[int], None]:
     """Compile the plan into one straight-line function of the tick count: ``_run_plan``
     unrolled, each component a constant of the function, a period of one tick without
     its test, each update hook with its port statements specialised to the connections
-    (``specialise``). The same work in the same order, so the same results."""
-    env: dict[str, object] = {"RUN": _RUNNING, "RTE": _RUNTIME_ERROR}
+    (``specialise``). The same work in the same order, so the same results. With a
+    ``profile``, each component's turn is timed into it."""
+    env: dict[str, object] = {"RUN": _RUNNING, "RTE": _RUNTIME_ERROR, "NS": time.perf_counter_ns}
     lines = ["def _tick(k):"]
     for i, (comp, stride, slaves, inline) in enumerate(plan):
         c = f"c{i}"
         env[c] = comp
         lines.append(f"    # {comp.name}")
+        start = len(lines)
         pad = "        "
         if stride == 1:
             pad = "    "
@@ -341,6 +358,11 @@ def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]]) -> Calla
                 env[f"s{i}_{j}"] = s
                 lines.append(f"{pad}    if s{i}_{j}.state is RUN or s{i}_{j}.state is RTE:")
                 lines.append(f"{pad}        s{i}_{j}.step()")
+        if profile is not None:
+            env[f"p{i}"] = profile.entry(comp.name)
+            body = start + (0 if stride == 1 else 1)
+            lines.insert(body, f"{pad}t0 = NS()")
+            lines += [f"{pad}p{i}[0] += NS() - t0", f"{pad}p{i}[1] += 1"]
     lines.append("    return None")
     exec(compile("\n".join(lines), "<fused schedule>", "exec"), env)
     return env["_tick"]  # type: ignore[return-value]

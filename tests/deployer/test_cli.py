@@ -144,3 +144,10 @@ def test_help():
     with pytest.raises(SystemExit) as e:
         main(["--help"])
     assert e.value.code == 0
+
+
+def test_profile_prints_where_the_tick_goes(tmp_path, capsys):
+    assert main([script(tmp_path, CHAIN), "--duration", "0.01", "--quiet", "--profile"]) == 0
+    out = capsys.readouterr().out
+    assert "profile: 10 ticks of 1 ms" in out
+    assert {"Ramp", "Sink"} <= {line.split()[0] for line in out.splitlines() if line.startswith("  ")}
