@@ -104,7 +104,10 @@ def measure(n: int = 5000) -> dict[str, float]:
             e2.step()
     per_chain = _best(chain, n // 5)
     hop = (per_chain - per_tick_0) / 10
-    return {"empty_loop_ns": base * 1e9, "update_ns": update * 1e9, "write_read_ns": wr * 1e9,
+    e2.fused = False  # the same chain with the hooks as written (port method calls)
+    e2.invalidate()
+    hop_plain = (_best(chain, n // 5) - per_tick_0) / 10
+    return {"event_hop_plain_loop_ns": hop_plain * 1e9,"empty_loop_ns": base * 1e9, "update_ns": update * 1e9, "write_read_ns": wr * 1e9,
             "event_hop_ns": hop * 1e9, "tick_ns": per_tick_0 * 1e9,
             "update_plain_loop_ns": update_plain * 1e9,
             "update_vs_empty_loop": update / base, "event_hop_vs_empty_loop": hop / base}
@@ -120,5 +123,6 @@ def report(figures: dict[str, float]) -> str:
         f"  component update, plain loop  {figures['update_plain_loop_ns']:9.1f}   (the fused schedule off)",
         f"  port write + read (DATA)      {figures['write_read_ns']:9.1f}",
         f"  event hop (write, trigger, read, update) {figures['event_hop_ns']:9.1f}   "
-        f"({figures['event_hop_vs_empty_loop']:.0f} x empty loop)",
+        f"({figures['event_hop_vs_empty_loop']:.0f} x empty loop; hooks specialised to their ports)",
+        f"  event hop, plain loop         {figures['event_hop_plain_loop_ns']:9.1f}   (port method calls)",
     ])
