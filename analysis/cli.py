@@ -1,5 +1,7 @@
 """The ``analyze`` command: FRFs from traces, interaction (RGA) and loop margins.
 
+    analyze measure SCRIPT.ops --each VAR=V1,V2,... [--duration S] [--seed N]
+            [--set Comp.prop=VALUE ...] [--out DIR] [--scheduler ADDRESS|local] [--workers N]
     analyze frf TRACE.csv [TRACE2.csv ...] --d COLS --u COLS --e COLS [--fs HZ]
             [--resolution HZ] [--start S] [--end S] [--json OUT.json] [--plot OUT.png]
     analyze rga --frf FRF.json [--script SCRIPT.ops --output-transform NAME
@@ -21,10 +23,13 @@ from typing import Any, Sequence
 
 import numpy as np
 
+from deployer.batch import BatchOptions
+
 from .errors import AnalysisError
 
 EPILOG = """examples (SERGIO's base, docs/analysis.md):
   FRF_WHEEL=1 deployer sergio/frf_base_air.ops --duration 30
+  analyze measure sergio/frf_base_floor.ops --each FRF_WHEEL=1,2,3,4 --duration 30
   analyze frf frf_base_air_wheel1.csv --d 'Noise.out[0]' --u 'PlantInput.out[0]' \\
       --e 'Controller.jointErrors[0]' --start 1 --two-mass --plot air1.png
   analyze frf frf_base_floor_wheel{1,2,3,4}.csv --d Noise.out --u PlantInput.out \\
@@ -62,8 +67,24 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="analyze", description=__doc__.split("\n\n")[0], epilog=EPILOG,
                 formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--debug", action="store_true", help="show Python tracebacks of failures")
-    sub = p.add_subparsers(dest="command", metavar="{frf,rga,margins}")
+    sub = p.add_subparsers(dest="command", metavar="{measure,frf,rga,margins}")
     sub.required = True
+
+    me = sub.add_parser("measure", help="run a measurement script once per value of a variable, as a batch",
+                        description="Run SCRIPT with the deployer once per value of an environment "
+                        "variable (the runs of a MIMO FRF: one per excited input), as a batch: on a local "
+                        "process pool, or on a Dask cluster (docs/batch.md). Each run works in a "
+                        "temporary directory; the files it writes there (the traces) are written to --out.")
+    me.add_argument("script", metavar="SCRIPT.ops", help="the measurement script")
+    me.add_argument("--each", required=True, metavar="VAR=V1,V2,...",
+                    help="the environment variable and its value in each run, e.g. FRF_WHEEL=1,2,3,4")
+    me.add_argument("--duration", type=_positive, metavar="S", help="simulated seconds of each run "
+                    "(default: until the script ends)")
+    me.add_argument("--seed", type=int, default=0, help="deployer --seed of every run (default 0)")
+    me.add_argument("--set", action="append", default=[], metavar="Comp.prop=VALUE",
+                    help="override a property in every run, as deployer --set")
+    me.add_argument("--out", default=".", metavar="DIR", help="where the runs' files go (default: here)")
+    BatchOptions.add_arguments(me)
 
     f = sub.add_parser("frf", help="FRF by the three-point method from traces",
                        description="Sensitivity S (d -> u), process sensitivity PS (d -> e) and the "
@@ -134,6 +155,17 @@ def _add_script_options(p: argparse.ArgumentParser, controller: bool) -> None:
                    help="MATH::MatrixTransform feeding the FRF's inputs (e.g. RobotToWheels)")
     p.add_argument("--set", action="append", default=[], metavar="Comp.prop=VALUE",
                    help="override a property of the script, as deployer --set")
+
+
+# -- measure -------------------------------------------------------------------------------
+def cmd_measure(args: argparse.Namespace) -> int:
+    from .measure import measure, parse_each
+    variable, values = parse_each(args.each)
+    for run, paths, wall in measure(args.script, variable, values, args.duration, Path(args.out), args.seed,
+                                    tuple(args.set), BatchOptions.from_args(args)):
+        names = ", ".join(str(p) for p in paths) or "no files"
+        print(f"{run}: {names} ({wall:.0f} s wall)")
+    return 0
 
 
 # -- frf -----------------------------------------------------------------------------------
@@ -403,7 +435,7 @@ def cmd_margins(args: argparse.Namespace) -> int:
     return 0
 
 
-COMMANDS = {"frf": cmd_frf, "rga": cmd_rga, "margins": cmd_margins}
+COMMANDS = {"measure": cmd_measure, "frf": cmd_frf, "rga": cmd_rga, "margins": cmd_margins}
 
 
 def main(argv: Sequence[str] | None = None) -> int:

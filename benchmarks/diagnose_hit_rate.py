@@ -6,9 +6,13 @@ else was found too (an extra finding), and, for cases without a hidden
 effect, any finding at all (a false alarm).
 
     python benchmarks/diagnose_hit_rate.py [--cases N] [--seed S] [--noise-factor K]
+                                           [--scheduler ADDRESS|local] [--workers N]
 
 --noise-factor scales the effort noise (default 1: every effect at least
 about three times the noise); larger values show where identification fails.
+The cases are drawn first, in one random sequence, then diagnosed as a batch
+(deployer/batch.py: a local process pool by default, Dask with --scheduler), so
+the table does not depend on where they ran.
 """
 
 from __future__ import annotations
@@ -17,20 +21,36 @@ import argparse
 import sys
 import time
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
+from deployer.batch import BatchError, BatchOptions  # noqa: E402
 from validate.axis import diagnose_axis  # noqa: E402
 from validate.synthetic import EFFECTS, NOISE, generate, make_case, within_tolerance  # noqa: E402
 
 
-def run_case(cause: str | None, rng: np.random.Generator, seed: int,
-             noise: float = NOISE) -> dict[str, bool]:
-    """Generate one case, diagnose it, and score the outcome."""
+class Draw(NamedTuple):
+    """One case: the hidden cause, its effect sizes, the seed of its data, the noise."""
+    cause: str | None
+    effects: dict[str, list[float]]
+    seed: int
+    noise: float
+
+
+def draw(cause: str | None, rng: np.random.Generator, noise: float) -> Draw:
+    """The next case of ``cause`` from ``rng``: the data seed first, then the effects."""
+    seed = int(rng.integers(1 << 30))
     effects = {} if cause is None else {cause: list(rng.uniform(0.0, 1.0, EFFECTS[cause][0]))}
-    case = make_case(effects)
+    return Draw(cause, effects, seed, noise)
+
+
+def run_case(d: Draw) -> dict[str, bool]:
+    """Generate one case, diagnose it, and score the outcome."""
+    cause, seed, noise = d.cause, d.seed, d.noise
+    case = make_case(d.effects)
     report, _, _ = diagnose_axis(generate(case.truth, seed=seed, noise=noise), case.nominal)
     findings = report["findings"]
     names = [f["cause"] for f in findings]
@@ -54,14 +74,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seed", type=int, default=1, help="random seed (default 1)")
     parser.add_argument("--noise-factor", type=float, default=1.0,
                         help="multiply the effort noise by this (default 1)")
+    BatchOptions.add_arguments(parser)
     args = parser.parse_args(argv)
     rng = np.random.default_rng(args.seed)
     rows = []
     start = time.perf_counter()
     total_hits = total = 0
-    for cause in [*EFFECTS, None]:
-        scores = [run_case(cause, rng, int(rng.integers(1 << 30)), NOISE * args.noise_factor)
-                  for _ in range(args.cases)]
+    causes = [*EFFECTS, None]
+    draws = [draw(cause, rng, NOISE * args.noise_factor) for cause in causes for _ in range(args.cases)]
+    try:
+        every = BatchOptions.from_args(args).run(run_case, draws)
+    except BatchError as exc:
+        print(f"diagnose_hit_rate: {exc}", file=sys.stderr)
+        return 2
+    for k, cause in enumerate(causes):
+        scores = every[k * args.cases:(k + 1) * args.cases]
         count = {key: sum(s[key] for s in scores) for key in scores[0]}
         rows.append((cause or "(none: no finding expected)", count))
         total_hits += count["hit"]

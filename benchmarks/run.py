@@ -27,11 +27,14 @@ def _arguments(name: str, a: argparse.Namespace) -> dict[str, Any]:
             "base": {"duration": a.base_seconds},
             "overhead": {},
             "realtime": {"duration": 60.0 if a.full else a.realtime_seconds},
-            "batch": {"n": a.batch_n, "duration": a.batch_seconds, "workers": a.workers},
+            "batch": {"n": a.batch_n, "duration": a.batch_seconds, "workers": a.workers,
+                      "scheduler": a.scheduler},
             "memory": {"duration": 3600.0 if a.full else a.memory_seconds}}[name]
 
 
 def main(argv: list[str] | None = None) -> int:
+    from deployer.batch import BatchError, BatchOptions   # here: the memory benchmark re-imports this module
+
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("names", nargs="*", metavar="NAME", help=f"one of {', '.join(NAMES)} (default: all)")
     p.add_argument("--json", metavar="OUT.json", help="write every benchmark's figures to this file")
@@ -43,7 +46,7 @@ def main(argv: list[str] | None = None) -> int:
                    help="recorded run length (default 20)")
     p.add_argument("--batch-n", type=int, default=8, metavar="N", help="number of batch variants (default 8)")
     p.add_argument("--batch-seconds", type=float, default=1.0, metavar="S", help="length of each variant (default 1)")
-    p.add_argument("--workers", type=int, metavar="N", help="batch worker processes (default: one per core)")
+    BatchOptions.add_arguments(p)    # --scheduler, --workers: where the batch benchmark's runs go
     args = p.parse_args(argv)
     unknown = [n for n in args.names if n not in NAMES]
     if unknown:
@@ -53,7 +56,11 @@ def main(argv: list[str] | None = None) -> int:
         # imported when needed: the memory benchmark's fresh process imports this
         # module again, and should not pay for scipy.signal and bdsim
         module = importlib.import_module(name)
-        results[name] = module.measure(**_arguments(name, args))
+        try:
+            results[name] = module.measure(**_arguments(name, args))
+        except BatchError as exc:    # no Dask, no scheduler, a run failed: one line, no traceback
+            print(f"run.py {name}: {exc}", file=sys.stderr)
+            return 2
         print(module.report(results[name]), flush=True)
     if args.json:
         Path(args.json).write_text(json.dumps(results, indent=2))

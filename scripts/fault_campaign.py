@@ -12,19 +12,20 @@ the errors. Exit status 1 if a requirement fails.
 
 By default each run stops a short window after the fault (a few simulated seconds);
 ``--full`` plays every trajectory to its end (85 s base, 34 s torso per case: long).
+The runs go as a batch (deployer/batch.py): on a local process pool by default, one
+after the other with ``--workers 1``, on a Dask cluster with ``--scheduler`` (docs/batch.md).
 
     python scripts/fault_campaign.py [--part base|torso|all] [--only wheel_lifted,...]
                                      [--full] [--seed N] [--csv results.csv]
+                                     [--scheduler ADDRESS|local] [--workers N]
 """
 from __future__ import annotations
 
 import argparse
 import csv
 import logging
-import math
 import sys
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -34,9 +35,11 @@ ROOT = Path(__file__).resolve().parents[1]
 if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
+import sergio  # noqa: E402
 from blocks.testing import FaultSpec, Recording, Scenario  # noqa: E402
 from blocks.testing.campaign import (DANGER, INFO, NO_TRIP, STOP, Outcome, assess,  # noqa: E402
                                      deviation, format_table)
+from deployer.batch import BatchError, BatchOptions  # noqa: E402
 
 DT = 0.001          # [s] SERGIO's loop period
 REACTION = 0.100    # [s] faults that endanger people: safe within this
@@ -46,7 +49,7 @@ REACTION = 0.100    # [s] faults that endanger people: safe within this
 class Part:
     """One of SERGIO's loops and how the campaign drives it."""
     name: str
-    script: Path
+    script: str               # a script of the sergio package
     fault_at: float           # [s] when the faults start: the part is moving then
     window: float             # [s] run this long after the fault start (short mode)
     full: float               # [s] the whole test trajectory
@@ -54,12 +57,18 @@ class Part:
     effort: str               # the control effort the Safety checks
     record: list[str] = field(default_factory=list)
 
+    @property
+    def path(self) -> Path:
+        """The script in the sergio package of the machine that asks: a cluster worker
+        runs its own copy (the caller's path may not exist there)."""
+        return Path(sergio.__file__).parent / self.script
 
-BASE = Part("base", ROOT / "sergio" / "base.ops", fault_at=2.2, window=0.5, full=85.0,
+
+BASE = Part("base", "base.ops", fault_at=2.2, window=0.5, full=85.0,
             errors="ErrorFilter.out", effort="Addition.out",
             record=["Controller.jointErrors", "ErrorFilter.out", "Addition.out", "SlipIndicator.out",
                     "Encoders.vel"])
-TORSO = Part("torso", ROOT / "sergio" / "torso.ops", fault_at=2.0, window=0.5, full=34.0,
+TORSO = Part("torso", "torso.ops", fault_at=2.0, window=0.5, full=34.0,
              errors="Controller.jointErrors", effort="OutputLimit.out",
              record=["Controller.jointErrors", "OutputLimit.out", "Encoders.out"])
 
@@ -75,7 +84,10 @@ class Case:
     actions: list[tuple[float, str]] = field(default_factory=list)   # (t, script statement)
 
 
-def base_cases(p: Part) -> list[Case]:
+def _cases(p: Part, drives: list[Case], heartbeat: str, others: tuple[Case, ...] = ()) -> list[Case]:
+    """Every part's cases around its own (``drives``, then ``others`` after the heartbeat):
+    the fault-free run first (the reference of the notes), lost frames, the heartbeat of
+    board ``heartbeat``, the emergency button last."""
     f = p.fault_at
     bursts = [Case(p, f"frame_loss bus {k} frame{'s' if k > 1 else ''}",
                    [FaultSpec("frame_loss", "bus", f, k * DT)], NO_TRIP) for k in (1, 2, 3)]
@@ -84,6 +96,17 @@ def base_cases(p: Part) -> list[Case]:
         *bursts,
         Case(p, "frame_loss bus 4 frames (thesis 3.6.3)", [FaultSpec("frame_loss", "bus", f, 4 * DT)], INFO),
         Case(p, "frame_loss bus 100 ms", [FaultSpec("frame_loss", "bus", f, 0.1)], INFO),
+        *drives,
+        Case(p, f"heartbeat_loss {heartbeat}", [FaultSpec("heartbeat_loss", heartbeat, f, 1.2)], INFO,
+             after=1.3),
+        *others,
+        Case(p, "emergency_pressed ebutton1", [FaultSpec("emergency_pressed", "ebutton1", f, 0.2)], STOP),
+    ]
+
+
+def base_cases(p: Part) -> list[Case]:
+    f = p.fault_at
+    return _cases(p, [
         Case(p, "encoder_freeze wheel1", [FaultSpec("encoder_freeze", "wheel1", f, 0.5)], DANGER),
         Case(p, "encoder_jump wheel1 1000 counts", [FaultSpec("encoder_jump", "wheel1", f, 0.2)], INFO),
         Case(p, "wheel_blocked wheel1", [FaultSpec("wheel_blocked", "wheel1", f, 0.5)], DANGER),
@@ -91,34 +114,23 @@ def base_cases(p: Part) -> list[Case]:
         Case(p, "wheel_lifted wheel3", [FaultSpec("wheel_lifted", "wheel3", f, 0.5)], DANGER),
         Case(p, "motor_disconnected wheel1", [FaultSpec("motor_disconnected", "wheel1", f, 0.5)], DANGER),
         Case(p, "amplifier_offset wheel1 100 bits", [FaultSpec("amplifier_offset", "wheel1", f, 0.5)], INFO),
-        Case(p, "heartbeat_loss Slave_1001", [FaultSpec("heartbeat_loss", "Slave_1001", f, 1.2)], INFO,
-             after=1.3),
-        Case(p, "emergency_pressed ebutton1", [FaultSpec("emergency_pressed", "ebutton1", f, 0.2)], STOP),
-    ]
+    ], heartbeat="Slave_1001")
 
 
 def torso_cases(p: Part) -> list[Case]:
     f = p.fault_at
-    bursts = [Case(p, f"frame_loss bus {k} frame{'s' if k > 1 else ''}",
-                   [FaultSpec("frame_loss", "bus", f, k * DT)], NO_TRIP) for k in (1, 2, 3)]
-    return [
-        Case(p, "none (fault-free run)", [], NO_TRIP),
-        *bursts,
-        Case(p, "frame_loss bus 4 frames (thesis 3.6.3)", [FaultSpec("frame_loss", "bus", f, 4 * DT)], INFO),
-        Case(p, "frame_loss bus 100 ms", [FaultSpec("frame_loss", "bus", f, 0.1)], INFO),
+    return _cases(p, [
         Case(p, "encoder_freeze legs", [FaultSpec("encoder_freeze", "legs", f, 0.5)], DANGER),
         Case(p, "encoder_freeze trunk", [FaultSpec("encoder_freeze", "trunk", f, 0.5)], DANGER),
         Case(p, "encoder_jump legs 1000 counts", [FaultSpec("encoder_jump", "legs", f, 0.2)], INFO),
         Case(p, "motor_disconnected legs", [FaultSpec("motor_disconnected", "legs", f, 0.5)], DANGER),
         Case(p, "motor_disconnected trunk", [FaultSpec("motor_disconnected", "trunk", f, 0.5)], DANGER),
         Case(p, "amplifier_offset trunk 100 bits", [FaultSpec("amplifier_offset", "trunk", f, 0.5)], INFO),
-        Case(p, "heartbeat_loss Slave_1003", [FaultSpec("heartbeat_loss", "Slave_1003", f, 1.2)], INFO,
-             after=1.3),
+    ], heartbeat="Slave_1003", others=(
         Case(p, "calliper_wrong legs 20 mm from t=0", [FaultSpec("calliper_wrong", "legs", 0.0, 1e3)], INFO),
         Case(p, "brake_released legs, loop stopped", [FaultSpec("brake_released", "legs", f, 1e3)], INFO,
              actions=[(f, 'Supervisor.StopBodyPart("spindle")')]),
-        Case(p, "emergency_pressed ebutton1", [FaultSpec("emergency_pressed", "ebutton1", f, 0.2)], STOP),
-    ]
+    ))
 
 
 def _supervisor_watches(sc: Scenario, part_name: str) -> None:
@@ -127,11 +139,18 @@ def _supervisor_watches(sc: Scenario, part_name: str) -> None:
     sc.watch("bus_down", lambda run: bool(sup(run).bus_down))
 
 
-def run_case(case: Case, full: bool, seed: int, logdir: Path) -> Recording:
-    """Deploy the case's script with its fault and run it."""
+def run_case(case: Case, full: bool, seed: int) -> Recording:
+    """Deploy the case's script with its fault and run it (the script's log goes to a
+    temporary directory of its own: runs in parallel must not share it)."""
+    logging.getLogger("deployer").setLevel(logging.ERROR)   # also on a worker: the table says what happened
+    with tempfile.TemporaryDirectory(prefix="fault_campaign_") as tmp:
+        return _run_case(case, full, seed, Path(tmp))
+
+
+def _run_case(case: Case, full: bool, seed: int, logdir: Path) -> Recording:
     p = case.part
     sets = {"Log.filename": str(logdir / f"{p.name}_log.csv")}
-    sc = Scenario(p.script, sets=sets, record=p.record, seed=seed)
+    sc = Scenario(p.path, sets=sets, record=p.record, seed=seed)
     sc.faults(case.faults)
     for t, stmt in case.actions:
         sc.at(t, stmt)
@@ -183,6 +202,52 @@ def note_for(case: Case, rec: Recording, baseline: Recording | None) -> str:
     return f"spindles off the fault-free run by up to {np.array2string(dev, precision=2)} mm{extra}"
 
 
+@dataclass
+class Job:
+    """A case for the batch, with the fault-free run of its part that its note compares with."""
+    case: Case
+    full: bool
+    seed: int
+    reference: Recording | None = None
+
+    def __str__(self) -> str:     # how a failure names it
+        return f"{self.case.part.name}: {self.case.name}"
+
+
+def _reference(rec: Recording, p: Part) -> Recording:
+    """What note_for reads of the fault-free run: its time and three signals (the whole
+    recording is about a third of a megabyte per simulated second, sent with every case)."""
+    ref = Recording()
+    ref.t = rec.t
+    ref.signals = {k: v for k, v in rec.signals.items() if k in (p.errors, p.effort, "spindle_lengths")}
+    return ref
+
+
+def baseline(job: Job) -> tuple[Outcome, Recording]:
+    """The fault-free run of a part: its outcome and the reference of the part's notes."""
+    case, p = job.case, job.case.part
+    rec = run_case(case, job.full, job.seed)
+    out = assess(rec, f"{p.name}: {case.name}", None, NO_TRIP, note=note_for(case, rec, None))
+    return out, _reference(rec, p)
+
+
+def judge(job: Job) -> Outcome:
+    """Run a fault case and judge it."""
+    case, p = job.case, job.case.part
+    rec = run_case(case, job.full, job.seed)
+    start = case.faults[0].start if case.faults[0].start > 0 else p.fault_at
+    if case.faults[0].start == 0.0:   # present from the start: judge the whole run
+        start = 0.0
+    detectors = {"supervisor: part left Operational": rec["part_not_operational"] > 0.5,
+                 "supervisor: bus down (heartbeat)": rec["bus_down"] > 0.5}
+    end = max(f.start + f.duration for f in case.faults)
+    out = assess(rec, f"{p.name}: {case.name}", start, case.category, reaction=REACTION,
+                 detectors=detectors, note=note_for(case, rec, job.reference), end=end)
+    if case.actions:    # an operator's stop: safe from the stop on
+        out.by = out.by if out.detected else "operator stop"
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -191,50 +256,38 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--full", action="store_true", help="play every test trajectory to its end")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--csv", help="also write the table to this CSV file")
+    BatchOptions.add_arguments(ap)
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="[deployer] %(message)s")
     logging.getLogger("deployer").setLevel(logging.ERROR)   # the table says what happened
 
     parts = {"base": [BASE], "torso": [TORSO], "all": [BASE, TORSO]}[args.part]
     words = [w.strip() for w in args.only.split(",")] if args.only else []
+    plan: list[tuple[Part, list[Case], Case]] = []     # part, selected cases, its fault-free case
+    for p in parts:
+        if not p.path.exists():
+            print(f"{p.name}: {p.path} not found, skipped")
+            continue
+        cases = base_cases(p) if p.name == "base" else torso_cases(p)
+        selected = [c for c in cases if not words or any(w in c.name for w in words)]
+        if selected:
+            plan.append((p, selected, cases[0]))
+    batch = BatchOptions.from_args(args)
+    try:
+        # the fault-free runs first: every note of a part compares with its part's
+        references = batch.run(baseline, [Job(free, args.full, args.seed) for _, _, free in plan])
+        judged = iter(batch.run(judge, [Job(c, args.full, args.seed, ref)
+                                        for (_, selected, _), (_, ref) in zip(plan, references)
+                                        for c in selected if c.faults]))
+    except BatchError as exc:
+        print(f"fault_campaign: {exc}", file=sys.stderr)
+        return 2
     results: list[tuple[Part, Outcome]] = []
-    ok = True
-    with tempfile.TemporaryDirectory(prefix="fault_campaign_") as tmp:
-        for p in parts:
-            if not p.script.exists():
-                print(f"{p.name}: {p.script} not found, skipped")
-                continue
-            cases = base_cases(p) if p.name == "base" else torso_cases(p)
-            selected = [c for c in cases if not words or any(w in c.name for w in words)]
-            baseline: Recording | None = None
-            if selected:   # the fault-free run: the reference the notes compare against
-                t0 = time.perf_counter()
-                baseline = run_case(cases[0], args.full, args.seed, Path(tmp))
-                if not words or any(not c.faults for c in selected):
-                    out = assess(baseline, f"{p.name}: {cases[0].name}", None, NO_TRIP,
-                                 note=note_for(cases[0], baseline, None))
-                    results.append((p, out))
-                    ok &= out.ok
-                    print(f"  ran {p.name}: {cases[0].name} ({time.perf_counter() - t0:.0f} s wall)",
-                          file=sys.stderr)
-            for case in selected:
-                if not case.faults:
-                    continue
-                t0 = time.perf_counter()
-                rec = run_case(case, args.full, args.seed, Path(tmp))
-                start = case.faults[0].start if case.faults[0].start > 0 else p.fault_at
-                if case.faults[0].start == 0.0:   # present from the start: judge the whole run
-                    start = 0.0
-                detectors = {"supervisor: part left Operational": rec["part_not_operational"] > 0.5,
-                             "supervisor: bus down (heartbeat)": rec["bus_down"] > 0.5}
-                end = max(f.start + f.duration for f in case.faults)
-                out = assess(rec, f"{p.name}: {case.name}", start, case.category, reaction=REACTION,
-                             detectors=detectors, note=note_for(case, rec, baseline), end=end)
-                if case.actions:    # an operator's stop: safe from the stop on
-                    out.by = out.by if out.detected else "operator stop"
-                results.append((p, out))
-                ok &= out.ok
-                print(f"  ran {p.name}: {case.name} ({time.perf_counter() - t0:.0f} s wall)", file=sys.stderr)
+    for (p, selected, _), (free, _) in zip(plan, references):
+        if not words or any(not c.faults for c in selected):
+            results.append((p, free))
+        results += [(p, next(judged)) for c in selected if c.faults]
+    ok = all(o.ok for _, o in results)
 
     outcomes = [o for _, o in results]
     print()
