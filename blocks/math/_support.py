@@ -1,4 +1,4 @@
-"""Run-time helpers shared by the sources and math families: sample checks and dynamic ports.
+"""Helpers shared by the sources and math families: sample checks, messages and dynamic ports.
 
 Not a component: the family ``__init__`` does not need to import it.
 """
@@ -12,56 +12,38 @@ import numpy as np
 from deployer.core import InputPort, OutputPort, TaskContext
 from deployer.core.types import all_finite, lookup_type
 
-log = logging.getLogger("deployer")
 
-
-class Complaints:
-    """Logs each distinct run-time data problem of one component once.
-
-    A component receiving bad data every tick at 1 kHz must not flood the log; one clear
-    message per problem (port and kind) is what an operator can act on. ``clear`` at start
-    so a restarted component reports again.
-    """
-
-    def __init__(self, comp: TaskContext) -> None:
-        self.comp = comp
-        self.seen: set[str] = set()
-
-    def once(self, key: str, message: str) -> None:
-        """Log ``message`` (prefixed with the component name) unless ``key`` was logged."""
-        if key not in self.seen:
-            self.seen.add(key)
-            log.error("%s: %s (reported once)", self.comp.name, message)
-
-    def clear(self) -> None:
-        """Forget what was reported."""
-        self.seen.clear()
-
-
-def checked_vector(complaints: Complaints, port: str, sample: Any, size: int) -> np.ndarray | None:
-    """``sample`` as a float vector of ``size`` finite values, or None (reported once) when
-    it has another size or holds NaN/inf: the caller skips such a sample."""
+def checked_vector(comp: TaskContext, port: str, sample: Any, size: int) -> np.ndarray | None:
+    """``sample`` as a float vector of ``size`` finite values, or None when it has another
+    size or holds NaN/inf: the caller skips such a sample. Each kind of problem on each port
+    is logged once per start (``comp.report_once``, level ERROR)."""
     try:
         x = np.asarray(sample, dtype=float)
     except (TypeError, ValueError):
-        complaints.once(f"{port}:type", f"port {port} received a {type(sample).__name__}, "
-                        f"expected {size} doubles: sample skipped")
+        comp.report_once(f"{port}:type", f"port {port} received a {type(sample).__name__}, "
+                         f"expected {size} doubles: sample skipped", logging.ERROR)
         return None
     if x.ndim != 1 or x.size != size:
-        complaints.once(f"{port}:size", f"port {port} received {x.size} values, expected "
-                        f"{size}: sample skipped")
+        comp.report_once(f"{port}:size", f"port {port} received {x.size} values, expected "
+                         f"{size}: sample skipped", logging.ERROR)
         return None
     if not all_finite(x):
-        complaints.once(f"{port}:nan", f"port {port} received a non-finite value {x.tolist()}: "
-                        "sample skipped")
+        comp.report_once(f"{port}:nan", f"port {port} received a non-finite value {x.tolist()}: "
+                         "sample skipped", logging.ERROR)
         return None
     return x
 
 
-def size_error(comp: TaskContext, prop: str, value: Any, expected: int, size_prop: str) -> str:
-    """The standard message for an array property of the wrong length."""
-    return (f"{comp.name}: property {prop} has {len(value)} entries ({list(np.asarray(value).tolist())}), "
+def size_problem(prop: str, value: Any, expected: int, size_prop: str) -> str:
+    """An array property of the wrong length, without the component's name (for
+    ``report_once``, which adds it)."""
+    return (f"property {prop} has {len(value)} entries ({list(np.asarray(value).tolist())}), "
             f"expected {expected} ({size_prop})")
+
+
+def size_error(comp: TaskContext, prop: str, value: Any, expected: int, size_prop: str) -> str:
+    """The standard message for an array property of the wrong length (for ``require``)."""
+    return f"{comp.name}: {size_problem(prop, value, expected, size_prop)}"
 
 
 class DynamicInterface:

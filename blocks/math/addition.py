@@ -5,7 +5,7 @@ import numpy as np
 
 from deployer.core import NewData, NoData, Property, TaskContext, component
 
-from ._support import Complaints, DynamicInterface, checked_vector
+from ._support import DynamicInterface, checked_vector
 
 MAX_INPUTS = 10
 
@@ -24,7 +24,6 @@ class Addition(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.dynamic = DynamicInterface(self)
         self.inputs: list = []
         self.held: list[np.ndarray] = []
@@ -45,21 +44,20 @@ class Addition(TaskContext):
 
     def start_hook(self) -> bool:
         self.held = [np.zeros(self.vectorsize) for _ in self.inputs]
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         status, first = self.inputs[0].read()
         if status != NewData:
             return
-        first = checked_vector(self.complaints, "in1_ev", first, self.vectorsize)
+        first = checked_vector(self, "in1_ev", first, self.vectorsize)
         if first is None:
             return
         total = first.copy()
         for i, port in enumerate(self.inputs[1:], start=1):
             status, x = port.read()
             if status != NoData:
-                x = checked_vector(self.complaints, port.name, x, self.vectorsize)
+                x = checked_vector(self, port.name, x, self.vectorsize)
                 if x is not None:
                     self.held[i] = x
             total += self.held[i]

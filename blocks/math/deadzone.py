@@ -1,11 +1,13 @@
 """MATH::Deadzone: zero inside a band, shifted outside."""
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from deployer.core import Input, Output, Property, component
 
-from ._support import size_error
+from ._support import size_error, size_problem
 from .elementwise import Elementwise
 
 
@@ -33,7 +35,7 @@ class Deadzone(Elementwise):
 
     def apply(self, x: np.ndarray) -> np.ndarray | None:
         if len(self.width) != self.vector_size:  # changed while running
-            self.complaints.once("width", size_error(self, "width", self.width, self.vector_size,
-                                                     "vector_size") + ": sample skipped")
+            self.report_once("width", size_problem("width", self.width, self.vector_size,
+                                                   "vector_size") + ": sample skipped", logging.ERROR)
             return None
         return np.sign(x) * np.maximum(np.abs(x) - self.width, 0.0)

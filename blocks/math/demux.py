@@ -5,7 +5,7 @@ import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 
-from ._support import Complaints, DynamicInterface, checked_vector
+from ._support import DynamicInterface, checked_vector
 
 
 @component("MATH::Demux")
@@ -18,7 +18,6 @@ class Demux(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.dynamic = DynamicInterface(self)
         self.outputs: list = []
 
@@ -39,15 +38,11 @@ class Demux(TaskContext):
         self.dynamic.end()
         return True
 
-    def start_hook(self) -> bool:
-        self.complaints.clear()
-        return True
-
     def update_hook(self) -> None:
         status, x = self.in_.read()
         if status != NewData:
             return
-        x = checked_vector(self.complaints, "in", x, self.total)
+        x = checked_vector(self, "in", x, self.total)
         if x is None:
             return
         for i, port in enumerate(self.outputs):

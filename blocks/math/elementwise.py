@@ -5,7 +5,7 @@ import numpy as np
 
 from deployer.core import InputPort, NewData, OutputPort, TaskContext
 
-from ._support import Complaints, checked_vector
+from ._support import checked_vector
 
 
 class Elementwise(TaskContext):
@@ -13,31 +13,23 @@ class Elementwise(TaskContext):
 
     Each subclass declares its whole interface (``vector_size``, its parameters, the
     event input ``in`` and ``out``, all of ``vector_size`` elements), checks the parameters
-    in ``start_hook`` before calling this one, and computes ``f`` in ``apply``. A sample of
-    the wrong size or with NaN/inf is skipped (reported once).
+    in ``start_hook`` and computes ``f`` in ``apply``. A sample of the wrong size or with
+    NaN/inf is skipped (reported once per start).
     """
 
     vector_size: int
     in_: InputPort
     out: OutputPort
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self.complaints = Complaints(self)
-
     def configure_hook(self) -> bool:
         self.require(self.vector_size >= 1,
                      f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
         return True
 
-    def start_hook(self) -> bool:
-        self.complaints.clear()
-        return True
-
     def update_hook(self) -> None:
         status, x = self.in_.read()
         if status == NewData:
-            x = checked_vector(self.complaints, "in", x, self.vector_size)
+            x = checked_vector(self, "in", x, self.vector_size)
             if x is None:
                 return
             y = self.apply(x)

@@ -1,9 +1,11 @@
 """MATH::Gain: element-wise gain."""
 from __future__ import annotations
 
+import logging
+
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 
-from ._support import Complaints, checked_vector, size_error
+from ._support import checked_vector, size_error, size_problem
 
 
 @component("MATH::Gain")
@@ -16,10 +18,6 @@ class Gain(TaskContext):
     in_ = Input("doubles", name="in", event=True, size="vectorsize", doc="signal")
     out = Output("doubles", size="vectorsize", doc="gain .* in")
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self.complaints = Complaints(self)
-
     def configure_hook(self) -> bool:
         self.require(self.vectorsize >= 1,
                      f"{self.name}: property vectorsize must be at least 1, got {self.vectorsize}")
@@ -28,17 +26,16 @@ class Gain(TaskContext):
     def start_hook(self) -> bool:
         self.require(len(self.gain) == self.vectorsize,
                      size_error(self, "gain", self.gain, self.vectorsize, "vectorsize"))
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         status, x = self.in_.read()
         if status == NewData:
-            x = checked_vector(self.complaints, "in", x, self.vectorsize)
+            x = checked_vector(self, "in", x, self.vectorsize)
             if x is None:
                 return
             if len(self.gain) != self.vectorsize:  # changed while running
-                self.complaints.once("gain", size_error(self, "gain", self.gain, self.vectorsize,
-                                                        "vectorsize") + ": sample skipped")
+                self.report_once("gain", size_problem("gain", self.gain, self.vectorsize,
+                                                      "vectorsize") + ": sample skipped", logging.ERROR)
                 return
             self.out.write(self.gain * x)

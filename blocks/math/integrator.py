@@ -5,7 +5,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
 
-from ._support import Complaints, checked_vector
+from ._support import checked_vector
 
 
 @component("MATH::Integrator")
@@ -27,7 +27,6 @@ class Integrator(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.integral = np.zeros(0)
         self.last_time: float | None = None
 
@@ -39,13 +38,12 @@ class Integrator(TaskContext):
     def _initial(self) -> np.ndarray:
         status, x = self.initial.read()
         if status != NoData:
-            x = checked_vector(self.complaints, "initial", x, self.vector_size)
+            x = checked_vector(self, "initial", x, self.vector_size)
             if x is not None:
                 return x.copy()
         return np.zeros(self.vector_size)
 
     def start_hook(self) -> bool:
-        self.complaints.clear()
         self.integral = self._initial()
         self.last_time = None
         return True
@@ -62,7 +60,7 @@ class Integrator(TaskContext):
             wrote = True
         status, x = self.in_.read()
         if status == NewData:
-            x = checked_vector(self.complaints, "in", x, self.vector_size)
+            x = checked_vector(self, "in", x, self.vector_size)
             if x is not None:
                 if self.last_time is not None:
                     self.integral = self.integral + x * (now - self.last_time)

@@ -1,11 +1,13 @@
 """MATH::MatrixTransform: out = M in, with the rows of M as properties."""
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 
-from ._support import Complaints, DynamicInterface, checked_vector, size_error
+from ._support import DynamicInterface, checked_vector, size_problem
 
 
 @component("MATH::MatrixTransform")
@@ -24,7 +26,6 @@ class MatrixTransform(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.dynamic = DynamicInterface(self)
         self.matrix = np.zeros((0, 0))
 
@@ -45,15 +46,14 @@ class MatrixTransform(TaskContext):
     def _bad_row(self, rows: list[np.ndarray]) -> str:
         for i, row in enumerate(rows, start=1):
             if len(row) != self.Ncolumns:
-                return size_error(self, f"function{i}", row, self.Ncolumns, "Ncolumns")
+                return size_problem(f"function{i}", row, self.Ncolumns, "Ncolumns")
         return ""
 
     def start_hook(self) -> bool:
         rows = self._rows()
         bad = self._bad_row(rows)
-        self.require(not bad, bad)
+        self.require(not bad, f"{self.name}: {bad}")
         self._use(rows)
-        self.complaints.clear()
         return True
 
     def _use(self, rows: list[np.ndarray]) -> None:
@@ -67,7 +67,7 @@ class MatrixTransform(TaskContext):
         status, x = self.in_.read()
         if status != NewData:
             return
-        x = checked_vector(self.complaints, "in", x, self.Ncolumns)
+        x = checked_vector(self, "in", x, self.Ncolumns)
         if x is None:
             return
         names = self._row_names
@@ -75,7 +75,7 @@ class MatrixTransform(TaskContext):
         if [id(r) for r in rows] != self._row_ids:  # a script changed a row while running
             bad = self._bad_row(rows)
             if bad:
-                self.complaints.once("rows", bad + ": keeping the previous matrix")
+                self.report_once("rows", bad + ": keeping the previous matrix", logging.ERROR)
             else:
                 self._use(rows)
         self.out.write(self.matrix @ x)

@@ -5,7 +5,7 @@ import numpy as np
 
 from deployer.core import NewData, NoData, Property, TaskContext, component
 
-from ._support import Complaints, DynamicInterface, checked_vector
+from ._support import DynamicInterface, checked_vector
 
 
 @component("MATH::Mux")
@@ -22,7 +22,6 @@ class Mux(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.dynamic = DynamicInterface(self)
         self.inputs: list = []
         self.held: list[np.ndarray] = []
@@ -46,21 +45,20 @@ class Mux(TaskContext):
 
     def start_hook(self) -> bool:
         self.held = [np.zeros(s) for s in self.sizes]
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         status, first = self.inputs[0].read()
         if status != NewData:
             return
-        first = checked_vector(self.complaints, "in1", first, self.sizes[0])
+        first = checked_vector(self, "in1", first, self.sizes[0])
         if first is None:
             return
         self.held[0] = first
         for i in range(1, len(self.inputs)):
             status, x = self.inputs[i].read()
             if status != NoData:
-                x = checked_vector(self.complaints, self.inputs[i].name, x, self.sizes[i])
+                x = checked_vector(self, self.inputs[i].name, x, self.sizes[i])
                 if x is not None:
                     self.held[i] = x
         self.out.write(np.concatenate(self.held))

@@ -1,6 +1,8 @@
 """MATH::Saturation: element-wise clamp."""
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from deployer.core import Input, Output, Property, component
@@ -36,7 +38,7 @@ class Saturation(Elementwise):
 
     def apply(self, x: np.ndarray) -> np.ndarray | None:
         if not len(self.lower) == len(self.upper) == self.vector_size:  # changed while running
-            self.complaints.once("bounds", f"{self.name}: lower/upper no longer have vector_size "
-                                 f"({self.vector_size}) entries: sample skipped")
+            self.report_once("bounds", "lower/upper no longer have vector_size "
+                             f"({self.vector_size}) entries: sample skipped", logging.ERROR)
             return None
         return np.minimum(np.maximum(x, self.lower), self.upper)

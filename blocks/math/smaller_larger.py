@@ -1,12 +1,14 @@
 """MATH::SmallerLarger: compare each element with a bound, one boolean output per element."""
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import Bool
 
-from ._support import Complaints, DynamicInterface, checked_vector, size_error
+from ._support import DynamicInterface, checked_vector, size_error
 
 
 @component("MATH::SmallerLarger")
@@ -27,7 +29,6 @@ class SmallerLarger(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.dynamic = DynamicInterface(self)
         self.inputs: list = []
         self.outputs: list = []
@@ -61,20 +62,19 @@ class SmallerLarger(TaskContext):
                      size_error(self, "smaller", self.smaller, self.total, "sum of input_sizes"))
         self.require(all(s in (0, 1) for s in self.smaller),
                      f"{self.name}: property smaller must hold only 0 or 1, got {list(self.smaller)}")
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         if not len(self.bound_values) == len(self.smaller) == self.total:  # changed while running
-            self.complaints.once("bounds", f"bound_values/smaller no longer have {self.total} entries: "
-                                 "samples skipped")
+            self.report_once("bounds", f"bound_values/smaller no longer have {self.total} entries: "
+                             "samples skipped", logging.ERROR)
             return
         for i, port in enumerate(self.inputs):
             status, x = port.read()
             if status != NewData:
                 continue
             lo, hi = self.offsets[i], self.offsets[i + 1]
-            x = checked_vector(self.complaints, port.name, x, hi - lo)
+            x = checked_vector(self, port.name, x, hi - lo)
             if x is None:
                 continue
             xs = x.tolist()  # plain floats: the same comparisons without numpy scalars

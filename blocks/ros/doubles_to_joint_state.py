@@ -6,8 +6,6 @@ import numpy as np
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import JointState
 
-from ._once import OnceLog
-
 
 @component("ROS::DoublesToJointState")
 class DoublesToJointState(TaskContext):
@@ -21,10 +19,6 @@ class DoublesToJointState(TaskContext):
     in_ = Input("doubles", name="in", event=True, size="n_joints", doc="joint positions (rad or m)")
     out = Output("sensor_msgs/JointState", doc="name = JointNames, position = in")
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self._once = OnceLog()
-
     @property
     def n_joints(self) -> int | None:
         """Size of ``in``: one per joint name (unknown while no names are set)."""
@@ -34,7 +28,6 @@ class DoublesToJointState(TaskContext):
         self.require(len(self.JointNames) >= 1,
                      f"{self.name}: property JointNames is empty; it needs one name per element of 'in'")
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
-        self._once.reset()
         return True
 
     def update_hook(self) -> None:
@@ -44,7 +37,7 @@ class DoublesToJointState(TaskContext):
         x = np.asarray(x, dtype=float).ravel()
         n = len(self.JointNames)
         if x.size != n or not np.all(np.isfinite(x)):
-            self._once.warning("in", f"{self.name}: input 'in' {x.tolist()} is not {n} finite values "
-                               f"(JointNames {self.JointNames}); nothing written")
+            self.report_once("in", f"input 'in' {x.tolist()} is not {n} finite values "
+                             f"(JointNames {self.JointNames}); nothing written")
             return
         self.out.write(JointState(name=list(self.JointNames), position=x.copy(), stamp=self.time()))

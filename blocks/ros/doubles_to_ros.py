@@ -6,7 +6,6 @@ import numpy as np
 from deployer.core import Input, NewData, Property, TaskContext, component
 from deployer.core.msgs import Float64
 
-from ._once import OnceLog
 
 #: Upper bound on NumberOfDoublesInVector: more is a typo, not a vector.
 MAX_OUTPUTS = 100
@@ -26,7 +25,6 @@ class DoublesToROS(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self._once = OnceLog()
         self.outs: list = []
 
     def configure_hook(self) -> bool:
@@ -49,7 +47,6 @@ class DoublesToROS(TaskContext):
 
     def start_hook(self) -> bool:
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
-        self._once.reset()
         return True
 
     def update_hook(self) -> None:
@@ -58,12 +55,12 @@ class DoublesToROS(TaskContext):
             return
         x = np.asarray(x, dtype=float).ravel()
         if x.size != len(self.outs):
-            self._once.warning("size", f"{self.name}: input 'in' has {x.size} elements, "
-                               f"NumberOfDoublesInVector is {len(self.outs)}; nothing written")
+            self.report_once("size", f"input 'in' has {x.size} elements, "
+                             f"NumberOfDoublesInVector is {len(self.outs)}; nothing written")
             return
         for value, port in zip(x, self.outs):
             if np.isfinite(value):
                 port.write(Float64(float(value)))
             else:
-                self._once.warning(f"nan:{port.name}", f"{self.name}: element for {port.name} is {value}; "
-                                   "not written")
+                self.report_once(f"nan:{port.name}", f"element for {port.name} is {value}; "
+                                 "not written")

@@ -7,8 +7,6 @@ from deployer.core import Input, NewData, Output, TaskContext, component
 from deployer.core.msgs import Twist, Vector3
 from deployer.core.types import all_finite
 
-from ._once import OnceLog
-
 
 @component("ROS::DoublesToTwist")
 class DoublesToTwist(TaskContext):
@@ -20,13 +18,8 @@ class DoublesToTwist(TaskContext):
     in_ = Input("doubles", name="in", event=True, size=3, doc="[vx, vy, wz] (m/s, m/s, rad/s)")
     out = Output("geometry_msgs/Twist", doc="the same velocities as a Twist")
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self._once = OnceLog()
-
     def start_hook(self) -> bool:
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
-        self._once.reset()
         return True
 
     def update_hook(self) -> None:
@@ -35,8 +28,8 @@ class DoublesToTwist(TaskContext):
             return
         x = np.asarray(x, dtype=float)
         if x.shape != (3,) or not all_finite(x):
-            self._once.warning("in", f"{self.name}: input 'in' {x.tolist()} is not 3 finite values; "
-                               "nothing written")
+            self.report_once("in", f"input 'in' {x.tolist()} is not 3 finite values; "
+                             "nothing written")
             return
         self.out.write(Twist(linear=Vector3(float(x[0]), float(x[1]), 0.0),
                              angular=Vector3(0.0, 0.0, float(x[2]))))

@@ -5,8 +5,6 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 
-from ._once import OnceLog
-
 
 @component("ROS::JointStateToDoubles")
 class JointStateToDoubles(TaskContext):
@@ -24,15 +22,10 @@ class JointStateToDoubles(TaskContext):
     vel_out = Output("doubles", size="vector_size", doc="velocities (rad/s or m/s)")
     eff_out = Output("doubles", size="vector_size", doc="efforts (Nm or N)")
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self._once = OnceLog()
-
     def start_hook(self) -> bool:
         self.require(self.vector_size >= 1,
                      f"{self.name}: property vector_size must be >= 1, got {self.vector_size}")
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
-        self._once.reset()
         return True
 
     def update_hook(self) -> None:
@@ -44,11 +37,11 @@ class JointStateToDoubles(TaskContext):
             if values.size == 0:
                 continue
             if values.size != self.vector_size:
-                self._once.warning(f"size:{field}", f"{self.name}: JointState.{field} has {values.size} "
-                                   f"entries, vector_size is {self.vector_size}; not written")
+                self.report_once(f"size:{field}", f"JointState.{field} has {values.size} "
+                                 f"entries, vector_size is {self.vector_size}; not written")
                 continue
             if not np.all(np.isfinite(values)):
-                self._once.warning(f"nan:{field}", f"{self.name}: JointState.{field} {values.tolist()} is "
-                                   "not finite; not written")
+                self.report_once(f"nan:{field}", f"JointState.{field} {values.tolist()} is "
+                                 "not finite; not written")
                 continue
             port.write(values.copy())

@@ -9,8 +9,6 @@ from deployer.core import Input, NewData, Output, Property, TaskContext, compone
 from deployer.core.msgs import Odometry, Pose, Quaternion, Twist, Vector3
 from deployer.core.types import all_finite
 
-from ._once import OnceLog
-
 
 @component("ROS::PublishOdometry")
 class PublishOdometry(TaskContext):
@@ -33,7 +31,6 @@ class PublishOdometry(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self._once = OnceLog()
         self._clear()
 
     def _clear(self) -> None:
@@ -45,7 +42,6 @@ class PublishOdometry(TaskContext):
     def start_hook(self) -> bool:
         self.require(self.pos.connected(), f"{self.name}: input port 'pos' is not connected")
         self._clear()
-        self._once.reset()
         return True
 
     def update_hook(self) -> None:
@@ -60,7 +56,7 @@ class PublishOdometry(TaskContext):
         p = np.asarray(p, dtype=float)
         if p.shape != (3,) or not all_finite(p):
             # the pose holds; the next good sample continues from the last good one
-            self._once.warning("pos", f"{self.name}: pos {p.tolist()} is not 3 finite values; ignored")
+            self.report_once("pos", f"pos {p.tolist()} is not 3 finite values; ignored")
             return
         now = self.time()
         if self._prev is not None:

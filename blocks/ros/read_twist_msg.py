@@ -9,7 +9,6 @@ import numpy as np
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.types import all_finite
 
-from ._once import OnceLog
 
 log = logging.getLogger("deployer")
 
@@ -42,7 +41,6 @@ class ReadTwistMsg(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self._once = OnceLog()
         self._reset_state()
 
     def _reset_state(self) -> None:
@@ -71,7 +69,6 @@ class ReadTwistMsg(TaskContext):
                      f"{n}: needs a periodic activity (got period {self.period()} s): it ramps the "
                      "reference and times out every period, with or without new commands")
         self._reset_state()
-        self._once.reset()
         # a command that arrived while stopped is stale: only commands sent from now count
         self.cmd_vel.clear()
         return True
@@ -88,10 +85,10 @@ class ReadTwistMsg(TaskContext):
             v = np.array([msg.linear.x, msg.linear.y, msg.angular.z],  # type: ignore[attr-defined]
                          dtype=float)
         except (AttributeError, TypeError, ValueError):
-            self._once.warning("type", f"{self.name}: cmd_vel sample {msg!r} is not a Twist; ignored")
+            self.report_once("type", f"cmd_vel sample {msg!r} is not a Twist; ignored")
             return None
         if not all_finite(v):
-            self._once.warning("nan", f"{self.name}: cmd_vel command {v.tolist()} is not finite; ignored")
+            self.report_once("nan", f"cmd_vel command {v.tolist()} is not finite; ignored")
             return None
         return v
 

@@ -1,15 +1,11 @@
 """SOEM::AnalogInsGeneric: entries of AnalogMsg inputs picked into vectors of doubles."""
 from __future__ import annotations
 
-import logging
-
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import Float32MultiArray
 from deployer.core.types import all_finite
-
-log = logging.getLogger("deployer")
 
 
 @component("SOEM::AnalogInsGeneric")
@@ -38,7 +34,6 @@ class AnalogInsGeneric(TaskContext):
         self._latest: list[np.ndarray] = []
         self._src = np.zeros(0, dtype=int)
         self._entry = np.zeros(0, dtype=int)
-        self._warned: set[str] = set()
 
     def configure_hook(self) -> bool:
         ins, outs = self.inport_dimensions, self.outport_dimensions
@@ -75,7 +70,6 @@ class AnalogInsGeneric(TaskContext):
         self._src = np.asarray(self.from_which_inport, dtype=int) - 1
         self._entry = np.asarray(self.from_which_entry, dtype=int) - 1
         self._latest = [np.zeros(d) for d in ins]
-        self._warned = set()
         return True
 
     def start_hook(self) -> bool:
@@ -95,14 +89,16 @@ class AnalogInsGeneric(TaskContext):
             except (TypeError, ValueError):
                 values = np.zeros(0)  # not numbers: handled as a short message
             if values.size < dim:
-                self._warn_once(f"size{i}", f"{self.name}: {port.name} delivered {values.size} "
-                                f"values, inport_dimensions says {dim}: holding the last good sample")
+                self.report_once(f"size{i}", f"{port.name} delivered {values.size} values, "
+                                 f"inport_dimensions says {dim}: holding the last good sample",
+                                 until="configure")
                 continue
             values = values[:dim]
             if not all_finite(values):
                 bad = ~np.isfinite(values)
-                self._warn_once(f"nan{i}", f"{self.name}: {port.name} delivered non-finite values "
-                                f"{list(values)}: holding their last good value")
+                self.report_once(f"nan{i}", f"{port.name} delivered non-finite values "
+                                 f"{list(values)}: holding their last good value",
+                                 until="configure")
                 values = np.where(bad, self._latest[i], values)
             self._latest[i] = values
         picked = np.array([self._latest[p][e] for p, e in zip(self._src, self._entry)])
@@ -120,8 +116,3 @@ class AnalogInsGeneric(TaskContext):
         for port in [*self._inputs, *self._vec_outs, *self._ros_outs]:
             self.remove_port(port.name)
         self._inputs, self._vec_outs, self._ros_outs = [], [], []
-
-    def _warn_once(self, key: str, message: str) -> None:
-        if key not in self._warned:
-            self._warned.add(key)
-            log.warning("%s", message)

@@ -1,15 +1,11 @@
 """SOEM::AnalogOutsGeneric: vectors of doubles routed into the used slots of AnalogMsg outputs."""
 from __future__ import annotations
 
-import logging
-
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import AnalogMsg
 from deployer.core.types import all_finite
-
-log = logging.getLogger("deployer")
 
 
 @component("SOEM::AnalogOutsGeneric")
@@ -38,7 +34,6 @@ class AnalogOutsGeneric(TaskContext):
         self._outputs: list = []
         self._values: list[np.ndarray] = []
         self._used = np.zeros(0, dtype=int)
-        self._warned: set[str] = set()
 
     def configure_hook(self) -> bool:
         n, m = self.numberofinports, self.numberofoutports
@@ -74,7 +69,6 @@ class AnalogOutsGeneric(TaskContext):
                          for k, s in enumerate(self.output_sizes)]
         self._used = np.flatnonzero(np.asarray(self.output_positions) == 1)
         self._values = [np.zeros(s) for s in self.input_sizes]
-        self._warned = set()
         return True
 
     def start_hook(self) -> bool:
@@ -95,14 +89,15 @@ class AnalogOutsGeneric(TaskContext):
             except (TypeError, ValueError):
                 x = np.zeros(0)  # not numbers: handled as a wrong size
             if x.size != size:
-                self._warn_once(f"size{i}", f"{self.name}: in{i + 1} delivered {x.size} values, "
-                                f"input_sizes says {size}: its outputs go to 0")
+                self.report_once(f"size{i}", f"in{i + 1} delivered {x.size} values, "
+                                 f"input_sizes says {size}: its outputs go to 0",
+                                 until="configure")
                 self._values[i] = np.zeros(size)
                 continue
             if not all_finite(x):
                 bad = ~np.isfinite(x)
-                self._warn_once(f"nan{i}", f"{self.name}: in{i + 1} delivered non-finite values "
-                                f"{list(x)}: those outputs go to 0")
+                self.report_once(f"nan{i}", f"in{i + 1} delivered non-finite values "
+                                 f"{list(x)}: those outputs go to 0", until="configure")
                 x = np.where(bad, 0.0, x)
             self._values[i] = x
         self._write(np.concatenate(self._values))
@@ -125,8 +120,3 @@ class AnalogOutsGeneric(TaskContext):
         for port in [*self._inputs, *self._outputs]:
             self.remove_port(port.name)
         self._inputs, self._outputs = [], []
-
-    def _warn_once(self, key: str, message: str) -> None:
-        if key not in self._warned:
-            self._warned.add(key)
-            log.warning("%s", message)

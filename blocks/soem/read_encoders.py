@@ -1,7 +1,6 @@
 """SOEM::ReadEncoders: wrapping encoder counters to unwrapped SI positions and velocities."""
 from __future__ import annotations
 
-import logging
 import math
 from typing import Any
 
@@ -10,8 +9,6 @@ import numpy as np
 from deployer.core import Input, NewData, Output, Property, TaskContext, component, operation
 from deployer.core.errors import DeployerError
 from deployer.core.types import all_finite
-
-log = logging.getLogger("deployer")
 
 MAX_ENCODERS = 10
 
@@ -106,7 +103,6 @@ class ReadEncoders(TaskContext):
         self._vel = np.zeros(n)
         self._t_last: list[float | None] = [None] * n
         self._pending: np.ndarray | None = None  # a reset asked for before every encoder reported
-        self._warned: set[str] = set()
 
     # -- run time ----------------------------------------------------------------------
     def update_hook(self) -> None:
@@ -155,13 +151,14 @@ class ReadEncoders(TaskContext):
         except (TypeError, ValueError):
             raw = math.nan
         if not math.isfinite(raw) or not raw.is_integer():
-            self._warn_once(f"bad{i}", f"{self.name}: enc{i + 1}_in delivered {value!r}, not a "
-                            "counter value: sample ignored")
+            self.report_once(f"bad{i}", f"enc{i + 1}_in delivered {value!r}, not a counter "
+                             "value: sample ignored", until="configure")
             return None
         raw_int = int(raw)
         if not 0 <= raw_int < self.encoderbits:
-            self._warn_once(f"range{i}", f"{self.name}: enc{i + 1}_in delivered {raw_int}, outside "
-                            f"0..{self.encoderbits - 1} (encoderbits): taken modulo the range")
+            self.report_once(f"range{i}", f"enc{i + 1}_in delivered {raw_int}, outside "
+                             f"0..{self.encoderbits - 1} (encoderbits): taken modulo the range",
+                             until="configure")
             raw_int %= self.encoderbits
         return raw_int
 
@@ -177,8 +174,9 @@ class ReadEncoders(TaskContext):
         if status == NewData:
             values = np.asarray(init, dtype=float).ravel()
             if values.size != self.n_encoders or not all_finite(values):
-                self._warn_once("init", f"{self.name}: in_init delivered {values.size} values "
-                                f"{list(values)}; expected {self.n_encoders} finite ones: ignored")
+                self.report_once("init", f"in_init delivered {values.size} values "
+                                 f"{list(values)}; expected {self.n_encoders} finite ones: ignored",
+                                 until="configure")
                 return
             self._request_positions(values)
 
@@ -196,11 +194,6 @@ class ReadEncoders(TaskContext):
 
     def _offset(self, i: int) -> float:
         return float(self.offset[i]) if len(self.offset) else 0.0
-
-    def _warn_once(self, key: str, message: str) -> None:
-        if key not in self._warned:
-            self._warned.add(key)
-            log.warning("%s", message)
 
     # -- operations --------------------------------------------------------------------
     @operation(name="ResetEncoders")

@@ -1,9 +1,11 @@
 """SOURCES::ConstantSignal: a constant vector."""
 from __future__ import annotations
 
+import logging
+
 from deployer.core import Output, Property, TaskContext, component
 
-from blocks.math._support import Complaints, size_error
+from blocks.math._support import size_error, size_problem
 
 
 @component("SOURCES::ConstantSignal")
@@ -15,10 +17,6 @@ class ConstantSignal(TaskContext):
 
     out = Output("doubles", size="vector_size", doc="value")
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self.complaints = Complaints(self)
-
     def configure_hook(self) -> bool:
         self.require(self.vector_size >= 1,
                      f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
@@ -27,12 +25,11 @@ class ConstantSignal(TaskContext):
     def start_hook(self) -> bool:
         self.require(len(self.value) == self.vector_size,
                      size_error(self, "value", self.value, self.vector_size, "vector_size"))
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         if len(self.value) != self.vector_size:  # a script resized value while running
-            self.complaints.once("value", size_error(self, "value", self.value, self.vector_size,
-                                                     "vector_size") + ": output held")
+            self.report_once("value", size_problem("value", self.value, self.vector_size,
+                                                   "vector_size") + ": output held", logging.ERROR)
             return
         self.out.write(self.value.copy())

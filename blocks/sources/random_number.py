@@ -1,13 +1,14 @@
 """RandomNumber: the common body of the random sources (uniform and normal noise)."""
 from __future__ import annotations
 
+import logging
 from typing import ClassVar
 
 import numpy as np
 
 from deployer.core import Output, Property, TaskContext
 
-from blocks.math._support import Complaints, size_error
+from blocks.math._support import size_error
 
 from .seeding import rng_for, run_seed_of
 
@@ -33,7 +34,6 @@ class RandomNumber(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.rng = rng_for(name, -1)
-        self.complaints = Complaints(self)
 
     def configure_hook(self) -> bool:
         self.require(self.vector_size >= 1,
@@ -51,7 +51,6 @@ class RandomNumber(TaskContext):
                          f"{self.name}: property {prop} must be finite, got {value.tolist()}")
         self.check_parameters()
         self.rng = rng_for(self.name, self.seed, run_seed_of(self))
-        self.complaints.clear()
         return True
 
     def check_parameters(self) -> None:
@@ -61,8 +60,8 @@ class RandomNumber(TaskContext):
     def update_hook(self) -> None:
         first, second = self.parameters
         if not len(getattr(self, first)) == len(getattr(self, second)) == self.vector_size:
-            self.complaints.once("sizes", f"{first}/{second} no longer have "
-                                 f"vector_size ({self.vector_size}) entries: output held")
+            self.report_once("sizes", f"{first}/{second} no longer have "
+                             f"vector_size ({self.vector_size}) entries: output held", logging.ERROR)
             return
         self.out.write(self.draw())
 

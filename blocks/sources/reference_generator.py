@@ -8,7 +8,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component, operation
 
-from blocks.math._support import Complaints, DynamicInterface, checked_vector, size_error
+from blocks.math._support import DynamicInterface, checked_vector, size_problem
 
 log = logging.getLogger("deployer")
 
@@ -100,7 +100,6 @@ class ReferenceGenerator(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.dynamic = DynamicInterface(self)
         self.goal_ports: list = []
         self.x = self.v = self.goal = np.zeros(0)
@@ -124,35 +123,35 @@ class ReferenceGenerator(TaskContext):
         return True
 
     def _limits_error(self) -> str:
+        """What is wrong with the limits (without the component's name), or ""."""
         n = self.vector_size
         for prop in ("minPosition", "maxPosition", "maxVelocity", "maxAcceleration"):
             value = getattr(self, prop)
             if len(value) != n:
-                return size_error(self, prop, value, n, "vector_size")
+                return size_problem(prop, value, n, "vector_size")
             if not np.all(np.isfinite(value)):
-                return f"{self.name}: property {prop} must be finite, got {value.tolist()}"
+                return f"property {prop} must be finite, got {value.tolist()}"
         for prop in ("maxVelocity", "maxAcceleration"):
             value = getattr(self, prop)
             if not np.all(value > 0):
-                return f"{self.name}: property {prop} must be > 0, got {value.tolist()}"
+                return f"property {prop} must be > 0, got {value.tolist()}"
         bad = np.flatnonzero(self.minPosition > self.maxPosition)
         if bad.size:
-            return (f"{self.name}: property minPosition exceeds maxPosition at joint(s) {bad.tolist()}: "
+            return (f"property minPosition exceeds maxPosition at joint(s) {bad.tolist()}: "
                     f"minPosition {self.minPosition.tolist()}, maxPosition {self.maxPosition.tolist()}")
         if not (np.isfinite(self.InterpolatorDt) and self.InterpolatorDt > 0):
-            return f"{self.name}: property InterpolatorDt must be > 0, got {self.InterpolatorDt}"
+            return f"property InterpolatorDt must be > 0, got {self.InterpolatorDt}"
         return ""
 
     def start_hook(self) -> bool:
         bad = self._limits_error()
-        self.require(not bad, bad)
+        self.require(not bad, f"{self.name}: {bad}")
         period = self.period()
         if period > 0 and abs(period - self.InterpolatorDt) > 1e-9 * period:
             log.warning("%s: property InterpolatorDt %g s differs from the activity period %g s: the "
                         "profile runs %g times %s than its limits say", self.name, self.InterpolatorDt,
                         period, max(period, self.InterpolatorDt) / min(period, self.InterpolatorDt),
                         "faster" if self.InterpolatorDt > period else "slower")
-        self.complaints.clear()
         self.x = self.v = self.goal = np.zeros(self.vector_size)
         self.seeded = False
         self._seed()
@@ -168,7 +167,7 @@ class ReferenceGenerator(TaskContext):
             if status == NoData:
                 self.seeded = False
                 return
-            pos = checked_vector(self.complaints, "initial_pos", sample, n)
+            pos = checked_vector(self, "initial_pos", sample, n)
             if pos is None:
                 self.seeded = False
                 return
@@ -188,7 +187,7 @@ class ReferenceGenerator(TaskContext):
             if status != NewData:
                 continue
             lo, hi = self.bounds[i], self.bounds[i + 1]
-            part = checked_vector(self.complaints, port.name, sample, hi - lo)
+            part = checked_vector(self, port.name, sample, hi - lo)
             if part is None:
                 continue
             if goal is None:
@@ -203,12 +202,12 @@ class ReferenceGenerator(TaskContext):
         if not self.seeded:
             self._seed()
             if not self.seeded:
-                self.complaints.once("seed", "initial_pos is connected but has no valid sample yet: "
-                                     "waiting for it before writing references")
+                self.report_once("seed", "initial_pos is connected but has no valid sample yet: "
+                                 "waiting for it before writing references", logging.ERROR)
                 return
         bad = self._limits_error()
         if bad:  # limits changed while running: keep the joints where they are
-            self.complaints.once("limits", bad + ": holding the reference")
+            self.report_once("limits", bad + ": holding the reference", logging.ERROR)
             self.v = np.zeros(self.vector_size)
             self.posout.write(self.x.copy())
             self.velout.write(self.v.copy())

@@ -7,7 +7,7 @@ import numpy as np
 
 from deployer.core import Output, Property, TaskContext, component
 
-from blocks.math._support import Complaints, size_error
+from blocks.math._support import size_error
 
 log = logging.getLogger("deployer")
 
@@ -28,7 +28,6 @@ class SineWave(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.t_start = 0.0
-        self.complaints = Complaints(self)
 
     def configure_hook(self) -> bool:
         self.require(self.vector_size >= 1,
@@ -50,14 +49,13 @@ class SineWave(TaskContext):
                         "%g s period: the output aliases", self.name, self.frequency.tolist(),
                         0.5 / period, period)
         self.t_start = self.time()
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         n = self.vector_size
         if not len(self.frequency) == len(self.amplitude) == len(self.phase) == len(self.bias) == n:
-            self.complaints.once("sizes", "frequency/amplitude/phase/bias no longer have "
-                                 f"vector_size ({n}) entries: output held")
+            self.report_once("sizes", "frequency/amplitude/phase/bias no longer have "
+                             f"vector_size ({n}) entries: output held", logging.ERROR)
             return
         t = self.time() - self.t_start
         self.out.write(self.amplitude * np.sin(2.0 * np.pi * self.frequency * t + self.phase) + self.bias)

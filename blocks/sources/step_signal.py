@@ -1,11 +1,13 @@
 """SOURCES::StepSignal: a step per element."""
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 
 from deployer.core import Output, Property, TaskContext, component
 
-from blocks.math._support import Complaints, size_error
+from blocks.math._support import size_error
 
 
 @component("SOURCES::StepSignal")
@@ -23,7 +25,6 @@ class StepSignal(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.t_start = 0.0
-        self.complaints = Complaints(self)
 
     def configure_hook(self) -> bool:
         self.require(self.vector_size >= 1,
@@ -36,13 +37,12 @@ class StepSignal(TaskContext):
             self.require(len(value) == self.vector_size,
                          size_error(self, prop, value, self.vector_size, "vector_size"))
         self.t_start = self.time()
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
         if not len(self.step_time) == len(self.init_value) == len(self.final_value) == self.vector_size:
-            self.complaints.once("sizes", "step_time/init_value/final_value no longer have "
-                                 f"vector_size ({self.vector_size}) entries: output held")
+            self.report_once("sizes", "step_time/init_value/final_value no longer have "
+                             f"vector_size ({self.vector_size}) entries: output held", logging.ERROR)
             return
         t = self.time() - self.t_start
         # the clock is tick * dt in floating point: a step due exactly on a tick must not slip

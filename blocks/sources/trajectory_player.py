@@ -1,6 +1,7 @@
 """SOURCES::TrajectoryPlayer: play a time table (a CSV file or a named trajectory)."""
 from __future__ import annotations
 
+import logging
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -12,8 +13,6 @@ import numpy as np
 from deployer.core import Output, Property, TaskContext, component
 from deployer.core.errors import suggest
 from deployer.core.types import all_finite
-
-from blocks.math._support import Complaints
 
 
 @dataclass
@@ -141,7 +140,6 @@ class TrajectoryPlayer(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.complaints = Complaints(self)
         self.source: Trajectory | None = None
         self._loaded_key: tuple | None = None
         self.t_start = 0.0
@@ -186,7 +184,6 @@ class TrajectoryPlayer(TaskContext):
         self._load()  # only if a property changed since configure
         self.t_start = self.time()
         self.finished = False
-        self.complaints.clear()
         return True
 
     def update_hook(self) -> None:
@@ -201,8 +198,9 @@ class TrajectoryPlayer(TaskContext):
                 t, at_end = end, True
         values = src.sample(t)
         if values.size != self.vector_size or not all_finite(values):
-            self.complaints.once("values", f"trajectory gave {values.tolist()} at t={t:g} s, expected "
-                                 f"{self.vector_size} finite values: holding the previous output")
+            self.report_once("values", f"trajectory gave {values.tolist()} at t={t:g} s, expected "
+                             f"{self.vector_size} finite values: holding the previous output",
+                             logging.ERROR)
         else:
             self.out.write(values)
         self.done.write(at_end)

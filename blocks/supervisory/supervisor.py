@@ -106,7 +106,6 @@ class Supervisor(TaskContext):
         self._hb_time = 0.0
         self._bus_down = False
         self._always_failed: set[str] = set()
-        self._warned: set[str] = set()
 
     # -- lifecycle ---------------------------------------------------------------------
     def configure_hook(self) -> bool:
@@ -253,8 +252,8 @@ class Supervisor(TaskContext):
         except (TypeError, ValueError):
             v = np.zeros(0)
         if v.size != 2 or not all_finite(v) or not all(float(x).is_integer() for x in v):
-            self._warn_once("cmd", f"{self.name}: dashboardCmd must be [part number, command] "
-                            f"(two whole numbers), got {list(v)}: ignored")
+            self.report_once("cmd", "dashboardCmd must be [part number, command] "
+                             f"(two whole numbers), got {list(v)}: ignored", until="never")
             return
         nr, code = int(v[0]), int(v[1])
         if code not in COMMANDS:
@@ -432,11 +431,6 @@ class Supervisor(TaskContext):
                                     message="pressed" if self._pressed.get(b) else "released")
                    for b in self.ebuttonorder if b in self._pressed]
         self.ebutton_status.write(DiagnosticArray(status=buttons, stamp=now))
-
-    def _warn_once(self, key: str, message: str) -> None:
-        if key not in self._warned:
-            self._warned.add(key)
-            log.warning("%s", message)
 
     def _part(self, name: str) -> BodyPart:
         try:

@@ -18,6 +18,11 @@ if TYPE_CHECKING:
 
 log = logging.getLogger("deployer")
 
+#: ``TaskContext.report_once``: when a reported problem is forgotten -> the message's ending.
+_REPORT_ENDINGS = {"start": "(reported once until the next start)",
+                   "configure": "(reported once until the next configure)",
+                   "never": "(reported once)"}
+
 
 class TaskContext(Service):
     """A component: ports, properties, operations and services, driven through RTT's lifecycle.
@@ -54,7 +59,7 @@ class TaskContext(Service):
         self.last_error = ""
         self.property_aliases: dict[str, str] = {}
         self.pinned: dict[str, Any] = {}
-        self._reported: set[str] = set()
+        self._reported: dict[str, str] = {}  # report_once: problem key -> when it is forgotten
         self._declare()
         self.add_lifecycle_operations()
         self.state = State.PreOperational
@@ -164,6 +169,7 @@ class TaskContext(Service):
         """PreOperational/Stopped -> Stopped when ``configure_hook`` accepts."""
         if not self._check("configure"):
             return False
+        self._forget_reports("configure")
         if self._guarded(self.configure_hook, "configure"):
             self.state = State.Stopped
             return True
@@ -175,7 +181,7 @@ class TaskContext(Service):
         """Stopped -> Running when ``start_hook`` accepts."""
         if not self._check("start"):
             return False
-        self._reported.clear()
+        self._forget_reports("start")
         if self._guarded(self.start_hook, "start"):
             self.state = State.Running
             self._triggered = False
@@ -290,18 +296,30 @@ class TaskContext(Service):
         self.step()
         return self.state in (State.Running, State.RunTimeError)
 
-    def report_once(self, key: str, message: str, level: int = logging.WARNING) -> bool:
-        """Log ``message`` (prefixed with the component's name) the first time the problem
-        ``key`` occurs since the last start; True if it was logged.
+    def report_once(self, key: str, message: str, level: int = logging.WARNING,
+                    until: str = "start") -> bool:
+        """Log ``message`` (prefixed with the component's name, so the caller does not name
+        it) the first time the problem ``key`` occurs; True if it was logged.
+
+        ``until`` is when the component forgets the problem and reports it again:
+        ``"start"`` (every start, so a restarted component reports again), ``"configure"``
+        (every configure: for a component whose state survives a stop and start) or
+        ``"never"``. The message ends saying which: "(reported once until the next
+        start)", "(reported once until the next configure)", "(reported once)".
 
         A component fed bad data at 1 kHz must not flood the log: one message per problem
         is what an operator can act on.
         """
+        ending = _REPORT_ENDINGS[until]
         if key in self._reported:
             return False
-        self._reported.add(key)
-        log.log(level, "%s: %s (reported once until the next start)", self.name, message)
+        self._reported[key] = until
+        log.log(level, "%s: %s %s", self.name, message, ending)
         return True
+
+    def _forget_reports(self, when: str) -> None:
+        if self._reported:
+            self._reported = {k: u for k, u in self._reported.items() if u != when}
 
     def require(self, condition: bool, message: str) -> None:
         """Raise LifecycleError(message) unless ``condition``: for configure/start checks."""

@@ -7,7 +7,6 @@ from deployer.core import Input, NewData, Output, Property, TaskContext, compone
 from deployer.core.msgs import JointState
 
 from . import torso_kinematics as tk
-from ._once import OnceLog
 
 
 @component("SERGIOCUSTOM::ConversionSpindleAngle")
@@ -34,7 +33,6 @@ class ConversionSpindleAngle(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.out_joints = None
-        self._once = OnceLog()
 
     @property
     def in_size(self) -> int:
@@ -60,7 +58,6 @@ class ConversionSpindleAngle(TaskContext):
             self.require(len(self.JointNames) == 3,
                          f"{self.name}: property JointNames needs 3 names (ankle, knee, hip) for "
                          f"out_joints, got {len(self.JointNames)}: {self.JointNames}")
-        self._once.reset()
         return True
 
     def cleanup_hook(self) -> None:
@@ -75,27 +72,27 @@ class ConversionSpindleAngle(TaskContext):
         # A bad sample keeps the previous output: a zero spindle length would be a jump
         # to an end stop for the controller downstream.
         if x.shape != (self.in_size,):
-            self._once.warning("size", f"{self.name}: input 'in' has {x.size} elements, expected "
-                               f"{self.in_size}; holding the last output")
+            self.report_once("size", f"input 'in' has {x.size} elements, expected "
+                             f"{self.in_size}; holding the last output")
             return
         if not np.all(np.isfinite(x)):
-            self._once.warning("nan", f"{self.name}: input 'in' is not finite ({x.tolist()}); "
-                               "holding the last output")
+            self.report_once("nan", f"input 'in' is not finite ({x.tolist()}); "
+                             "holding the last output")
             return
         if self.spindle_to_angle:
             l1, l2 = x
             if not (tk.L1_MIN <= l1 <= tk.L1_MAX and tk.L2_MIN <= l2 <= tk.L2_MAX):
-                self._once.warning("range", f"{self.name}: spindle lengths {x.tolist()} m outside the "
-                                   f"geometry [{tk.L1_MIN:.4f}, {tk.L1_MAX:.4f}] x "
-                                   f"[{tk.L2_MIN:.4f}, {tk.L2_MAX:.4f}]; angles saturate")
+                self.report_once("range", f"spindle lengths {x.tolist()} m outside the "
+                                 f"geometry [{tk.L1_MIN:.4f}, {tk.L1_MAX:.4f}] x "
+                                 f"[{tk.L2_MIN:.4f}, {tk.L2_MAX:.4f}]; angles saturate")
             q0, q1, q2 = (float(v) for v in tk.joint_angles(l1, l2))
             self.out.write(np.array([q0, q1, q2]))
         else:
             q0, q2 = (float(v) for v in tk.clamp_angles(x[0], x[2]))
             if q0 != x[0] or q2 != x[2]:
-                self._once.warning("clamp", f"{self.name}: joint reference q0={x[0]:.6g}, q2={x[2]:.6g} "
-                                   f"rad clamped to [{tk.Q0_MIN}, {tk.Q0_MAX}] and "
-                                   f"[{tk.Q2_MIN}, {tk.Q2_MAX}]")
+                self.report_once("clamp", f"joint reference q0={x[0]:.6g}, q2={x[2]:.6g} "
+                                 f"rad clamped to [{tk.Q0_MIN}, {tk.Q0_MAX}] and "
+                                 f"[{tk.Q2_MIN}, {tk.Q2_MAX}]")
             l1, l2 = tk.spindle_lengths(q0, q2)
             q1 = float(tk.knee_angle(q0))
             self.out.write(np.array([float(l1), float(l2)]))

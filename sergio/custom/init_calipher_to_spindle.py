@@ -7,7 +7,6 @@ from deployer.core import Input, NewData, Output, Property, TaskContext, compone
 from deployer.core.msgs import Bool
 
 from . import torso_kinematics as tk
-from ._once import OnceLog
 
 
 @component("SERGIOCUSTOM::InitCalipherToSpindle")
@@ -34,7 +33,6 @@ class InitCalipherToSpindle(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self._once = OnceLog()
         self.reset_sent = False
 
     def start_hook(self) -> bool:
@@ -45,15 +43,14 @@ class InitCalipherToSpindle(TaskContext):
         self.require(self.in_calipher.connected(),
                      f"{self.name}: input port 'in_calipher' is not connected")
         self.reset_sent = False
-        self._once.reset()
         return True
 
     def spindle_from_callipers(self, values: np.ndarray) -> np.ndarray | None:
         """Spindle lengths [l1, l2] from the board's readings, or None (logged) if invalid."""
         values = np.asarray(values, dtype=float)
         if values.shape != (2,) or not np.all(np.isfinite(values)):
-            self._once.warning("msg", f"{self.name}: in_calipher carries {values.tolist()}, expected 2 "
-                               "finite readings; encoders not initialised from it")
+            self.report_once("msg", f"in_calipher carries {values.tolist()}, expected 2 "
+                             "finite readings; encoders not initialised from it")
             return None
         x_leg, x_trunk = tk.gas_springs_from_callipers(values, self.offset_caliphers)
         q0 = float(tk.ankle_from_gas_spring(x_leg))
@@ -61,9 +58,9 @@ class InitCalipherToSpindle(TaskContext):
         # An impossible length is a broken or slipped calliper: initialising the encoders
         # from it would put the controller's idea of the torso somewhere else.
         if not (tk.Q0_MIN <= q0 <= tk.Q0_MAX and tk.Q2_MIN <= q2 <= tk.Q2_MAX):
-            self._once.warning("geom", f"{self.name}: calliper readings {values.tolist()} m give gas "
-                               f"springs (leg {x_leg:.5f}, trunk {x_trunk:.5f}) m, q0={q0:.4g}, "
-                               f"q2={q2:.4g} rad: outside the mechanism; encoders not initialised")
+            self.report_once("geom", f"calliper readings {values.tolist()} m give gas "
+                             f"springs (leg {x_leg:.5f}, trunk {x_trunk:.5f}) m, q0={q0:.4g}, "
+                             f"q2={q2:.4g} rad: outside the mechanism; encoders not initialised")
             return None
         l1, l2 = tk.spindle_lengths(q0, q2)
         return np.array([float(l1), float(l2)])

@@ -8,7 +8,6 @@ import numpy as np
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
 
 from . import torso_kinematics as tk
-from ._once import OnceLog
 
 # Identified on the robot (the real component's constants): gravity gain of the trunk
 # (kg m) plus its share of the arms' mass, lever to force, friction, force to volts.
@@ -48,15 +47,10 @@ class TorsoFeedForward(TaskContext):
                    "not connected")
     ffw_out = Output("doubles", size=2, doc="feedforward [legs, trunk] (V)")
 
-    def __init__(self, name: str) -> None:
-        super().__init__(name)
-        self._once = OnceLog()
-
     def start_hook(self) -> bool:
         self.require(math.isfinite(self.mass_arms) and self.mass_arms >= 0.0,
                      f"{self.name}: property mass_arms must be a finite mass >= 0 kg, got {self.mass_arms}")
         self.require(self.ref_in.connected(), f"{self.name}: input port 'ref_in' is not connected")
-        self._once.reset()
         return True
 
     def stop_hook(self) -> None:
@@ -74,19 +68,19 @@ class TorsoFeedForward(TaskContext):
             if vel.shape == (2,) and np.all(np.isfinite(vel)):
                 v2 = float(vel[1])
             else:
-                self._once.warning("vel", f"{self.name}: vel_in {vel.tolist()} is not 2 finite values; "
-                                   "friction compensation uses v = 0")
+                self.report_once("vel", f"vel_in {vel.tolist()} is not 2 finite values; "
+                                 "friction compensation uses v = 0")
         # Bad references give no feedforward rather than a wild one: the feedback loop
         # (and its safety) still holds the torso.
         if ref.shape != (2,) or not np.all(np.isfinite(ref)):
-            self._once.warning("ref", f"{self.name}: ref_in {ref.tolist()} is not 2 finite spindle "
-                               "lengths; writing zero feedforward")
+            self.report_once("ref", f"ref_in {ref.tolist()} is not 2 finite spindle "
+                             "lengths; writing zero feedforward")
             self.ffw_out.write(np.zeros(2))
             return
         force = trunk_force(float(ref[0]), float(ref[1]), v2, self.mass_arms)
         if not math.isfinite(force):
-            self._once.warning("geom", f"{self.name}: trunk spindle reference {ref[1]:.6g} m is outside "
-                               "the lead screw's geometry; writing zero feedforward")
+            self.report_once("geom", f"trunk spindle reference {ref[1]:.6g} m is outside "
+                             "the lead screw's geometry; writing zero feedforward")
             self.ffw_out.write(np.zeros(2))
             return
         self.ffw_out.write(np.array([0.0, force * FORCE_TO_VOLT]))

@@ -101,3 +101,23 @@ def test_report_once_until_the_next_start(caplog):
         c.stop(); c.start()
         assert c.report_once("nan", "input in has NaN")
     assert [r.getMessage() for r in caplog.records].count("h: input in has NaN (reported once until the next start)") == 2
+
+
+def test_report_once_until_the_next_configure_or_never(caplog):
+    c = make(State.Running)
+    with caplog.at_level("WARNING", logger="deployer"):
+        assert c.report_once("range", "counter out of range", until="configure")
+        assert c.report_once("cmd", "bad command", until="never")
+        c.stop(); c.start()  # a restart forgets neither
+        assert not c.report_once("range", "counter out of range", until="configure")
+        assert not c.report_once("cmd", "bad command", until="never")
+        c.stop(); assert c.configure(); c.start()  # a configure forgets only the first
+        assert c.report_once("range", "counter out of range", until="configure")
+        assert not c.report_once("cmd", "bad command", until="never")
+        c.stop(); c.cleanup(); assert c.configure(); c.start()
+        assert not c.report_once("cmd", "bad command", until="never")
+    msgs = [r.getMessage() for r in caplog.records]
+    assert msgs.count("h: counter out of range (reported once until the next configure)") == 2
+    assert msgs.count("h: bad command (reported once)") == 1
+    with pytest.raises(KeyError):
+        c.report_once("x", "typo", until="stop")
