@@ -3,6 +3,8 @@ import traceback
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from deployer.core import (Activity, ConnPolicy, Engine, Input, NewData, NoData, OldData, Output, TaskContext,
                            connect)
@@ -165,3 +167,59 @@ def test_vector_samples_pass_by_reference_as_before():
     mix.a.channels[0].value, mix.a.channels[0].new = v, True
     hook()
     assert mix.a.last is v
+
+
+class Node(TaskContext):
+    """Reads an event and a polled input, writes their sum plus its own count."""
+    ev = Input("double", event=True)
+    polled = Input("double")
+    out = Output("double")
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.n = 0
+        self.log = []
+
+    def update_hook(self):
+        self.n += 1
+        se, e = self.ev.read()
+        sp, p = self.polled.read()
+        self.log.append((int(se), e, int(sp), p))
+        self.out.write(self.n + (e or 0.0) + (p or 0.0))
+
+
+@st.composite
+def graphs(draw):
+    """Up to 7 nodes; each input unconnected or fed by an earlier node, DATA or BUFFER."""
+    n = draw(st.integers(2, 7))
+    periods = draw(st.lists(st.sampled_from([0, 1, 2, 3]), min_size=n, max_size=n))
+    periods[0] = draw(st.sampled_from([1, 2]))  # something must run on its own
+    links = []
+    for j in range(1, n):
+        for port in ("ev", "polled"):
+            if draw(st.booleans()):
+                src = draw(st.integers(0, j - 1))
+                kind = draw(st.sampled_from([ConnPolicy.DATA, ConnPolicy.BUFFER, ConnPolicy.CIRCULAR_BUFFER]))
+                links.append((src, j, port, kind, draw(st.integers(1, 3))))
+    return periods, links
+
+
+def _random_run(fused, periods, links):
+    e = Engine(fused=fused)
+    nodes = [e.add(Node(f"n{i}")) for i in range(len(periods))]
+    for node, period in zip(nodes, periods):
+        e.set_activity(node, Activity(period * 0.001))
+    for src, dst, port, kind, size in links:
+        connect(nodes[src].out, getattr(nodes[dst], port), ConnPolicy(type=kind, size=size))
+    for node in nodes:
+        node.configure()
+        node.start()
+    for _ in range(12):
+        e.step()
+    return [node.log for node in nodes]
+
+
+@settings(max_examples=60, deadline=None)
+@given(graphs())
+def test_any_graph_runs_the_same_with_and_without_specialised_hooks(graph):
+    assert _random_run(True, *graph) == _random_run(False, *graph)
