@@ -71,6 +71,8 @@ class SimBus:
             self._slices.append((k, k + s.n_noise))
             k += s.n_noise
         self.n_noise = k
+        self._n_motors = {n: int(p.n_motors) for n, p in self.plants.items()}
+        self._n_brakes = {n: int(self.plants[n].n_motors) for n in self.brake_plants}
         self.history: deque = deque(maxlen=spec.delay_sensors + 1)
         initial = tuple(s.initial_record() for s in self.slaves)
         self.commands: deque = deque([initial] * spec.delay_commands, maxlen=spec.delay_commands + 1)
@@ -141,8 +143,8 @@ class SimBus:
             lost = True
         noise = self.noise_rng.standard_normal(self.n_noise).tolist() if self.n_noise else []
         ctx = SampleContext(t, self.plants)
-        self.history.append(tuple(s.sample(ctx, fs, noise[a:b])
-                                  for s, (a, b) in zip(self.slaves, self._slices)))
+        self.history.append(tuple([s.sample(ctx, fs, noise[a:b])
+                                   for s, (a, b) in zip(self.slaves, self._slices)]))
         self.last_lost = lost
         if lost:
             self.frames_lost += 1
@@ -157,9 +159,9 @@ class SimBus:
 
         power_cut = bool(self.spec.emergency_cuts_power and fs.any
                          and any(fs.has("emergency_pressed", line) for line in self.spec.emergency_lines))
-        act = Actuation({n: np.zeros(int(p.n_motors)) for n, p in self.plants.items()},
-                        {n: np.zeros(int(self.plants[n].n_motors), dtype=bool) for n in self.brake_plants},
-                        {}, power_cut)
+        # plain lists (floats, bools): the boards set single entries, slow on numpy arrays
+        act = Actuation({n: [0.0] * k for n, k in self._n_motors.items()},
+                        {n: [False] * k for n, k in self._n_brakes.items()}, {}, power_cut)
         for s, r in zip(self.slaves, applied):
             s.apply(r, fs, act)
         for n, p in self.plants.items():

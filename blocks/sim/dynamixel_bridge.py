@@ -30,6 +30,9 @@ class DynamixelBridge(SimSlave):
         self.spec = spec
         self.positions = np.array(spec.initial, dtype=float)
         self.goals = self.positions.copy()
+        # the record's goals that self.goals was built from: read hands it back while no
+        # goal arrives, so apply need not build the same array again
+        self._goals_record = tuple(self.goals.tolist())
         self.enabled = False
 
     def bind(self, service: Any) -> None:
@@ -44,8 +47,10 @@ class DynamixelBridge(SimSlave):
         return (False, tuple(self.spec.initial))
 
     def sample(self, ctx: SampleContext, fs: FaultState, noise: np.ndarray) -> tuple:
-        moving = [bool(abs(g - p) > _AT_GOAL) and self.enabled
-                  for g, p in zip(self.goals.tolist(), self.positions.tolist())]
+        if self.enabled:
+            moving = [abs(g - p) > _AT_GOAL for g, p in zip(self.goals.tolist(), self.positions.tolist())]
+        else:
+            moving = [False] * len(self.positions)
         return (AnalogMsg(self.positions.copy()), DigitalMsg(moving))
 
     def write(self, snapshot: tuple, fs: FaultState) -> None:
@@ -55,23 +60,27 @@ class DynamixelBridge(SimSlave):
     def read(self) -> tuple:
         en = read_latest(self.in_enable)
         msg = read_latest(self.in_goals)
-        goals = list(self.goals)
-        if msg is not None:
-            vals = message_values(msg)
-            for i in range(min(len(vals), len(goals))):
-                try:
-                    v = float(vals[i])
-                except (TypeError, ValueError):
-                    v = math.nan
-                if math.isfinite(v):
-                    goals[i] = v
-                else:
-                    self.complain_once("goalPositions:nan", "goalPositions: non-numeric or non-finite goal; that servo keeps its goal")
-        return (bool(en) if isinstance(en, (bool, np.bool_)) else False, tuple(goals))
+        enabled = bool(en) if isinstance(en, (bool, np.bool_)) else False
+        if msg is None:
+            return (enabled, self._goals_record)
+        goals = self.goals.tolist()
+        vals = message_values(msg)
+        for i in range(min(len(vals), len(goals))):
+            try:
+                v = float(vals[i])
+            except (TypeError, ValueError):
+                v = math.nan
+            if math.isfinite(v):
+                goals[i] = v
+            else:
+                self.complain_once("goalPositions:nan", "goalPositions: non-numeric or non-finite goal; that servo keeps its goal")
+        return (enabled, tuple(goals))
 
     def apply(self, record: tuple, fs: FaultState, act: Actuation) -> None:
         self.enabled = record[0]
-        self.goals = np.array(record[1], dtype=float)
+        if record[1] is not self._goals_record:
+            self.goals = np.array(record[1], dtype=float)
+            self._goals_record = record[1]
 
     def advance(self, dt: float, act: Actuation) -> None:
         if self.enabled:

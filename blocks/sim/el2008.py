@@ -21,6 +21,8 @@ class EL2008(SimSlave):
         self.spec = spec
         self.targets = targets
         self.outputs = (False,) * spec.n_bits  # what the terminal drives now
+        # (bit, target, plant, motor) per brake, resolved once
+        self._brakes = [(bit, target, targets[target].plant, targets[target].motor) for bit, target in spec.brakes]
 
     def bind(self, service: Any) -> None:
         super().bind(service)
@@ -36,18 +38,17 @@ class EL2008(SimSlave):
         if len(vals) > self.spec.n_bits:
             self.complain_once("bits:size", f"bits: {len(vals)} values for {self.spec.n_bits} outputs; "
                                             "the extra ones are ignored")
-        return tuple(bool(vals[i]) if i < len(vals) else False for i in range(self.spec.n_bits))
+        return tuple([bool(vals[i]) if i < len(vals) else False for i in range(self.spec.n_bits)])
 
     def apply(self, record: tuple, fs: FaultState, act: Actuation) -> None:
         self.outputs = record
-        for bit, target in self.spec.brakes:
-            tgt = self.targets[target]
+        for bit, target, plant, motor in self._brakes:
             engaged = act.power_cut or not record[bit]
             if fs.any and fs.has("brake_released", target):
                 engaged = False
-            brakes = act.brakes.get(tgt.plant)
+            brakes = act.brakes.get(plant)
             if brakes is not None:
-                brakes[tgt.motor] = engaged
+                brakes[motor] = engaged
 
 
 def brake_plants(spec: EL2008Spec, targets: dict[str, TargetSpec]) -> set[str]:

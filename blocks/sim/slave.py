@@ -45,10 +45,10 @@ class Actuation:
 
     __slots__ = ("torques", "brakes", "currents", "power_cut")
 
-    def __init__(self, torques: dict[str, np.ndarray], brakes: dict[str, np.ndarray],
+    def __init__(self, torques: dict[str, list[float]], brakes: dict[str, list[bool]],
                  currents: dict[str, float], power_cut: bool) -> None:
-        self.torques = torques      # plant -> motor torques [Nm]
-        self.brakes = brakes        # plant -> brake engaged, for plants with wired brakes
+        self.torques = torques      # plant -> motor torques [Nm], one float per motor
+        self.brakes = brakes        # plant -> brake engaged per motor, for plants with wired brakes
         self.currents = currents    # target -> amplifier current [A]
         self.power_cut = power_cut  # an emergency line is pressed and it cuts the power
 

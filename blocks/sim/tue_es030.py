@@ -77,12 +77,19 @@ class TUeES030(SimSlave):
                 tgt = self.targets[e.target]
                 self._enc.append((ch, e, tgt.plant, tgt.motor))
         self._cal = [(i, c, self.targets[c.target].plant) for i, c in enumerate(spec.caliphers) if c is not None]
+        # analog channels: (flat index, port, channel, kind, params, volts); the volts of
+        # constant and battery channels are the same every cycle, computed here
         self._analog = []
         flat = 0
         for port in _ANALOG_PORTS:
             for i, a in enumerate(spec.analog[port]):
                 if a.kind != "none":
-                    self._analog.append((flat, port, i, a.kind, a.params))
+                    volts = None
+                    if a.kind == "constant":
+                        volts = a.params["volts"]
+                    elif a.kind == "battery":
+                        volts = a.params["volts"] * a.params["divider"]
+                    self._analog.append((flat, port, i, a.kind, a.params, volts))
                 flat += 1
         self._n_analog = flat
         self._analog_slices = []
@@ -94,13 +101,23 @@ class TUeES030(SimSlave):
         self._n_currents = ES030_SIZES["currents"]
         self._n_douts = ES030_SIZES["digitalOuts"]
         self._max_values = {out: ES030_SIZES[out] for out in ("analogOuts", "pwmDutyMotors")}
+        # per drive: its command port and channel, and the clamp of that channel
+        self._drive_commands = [(d.output, d.channel, self._clamps[d.output][d.channel]) for d in spec.drives]
+        # thermistors: (key in temperatures, target, ambient, R_th * R_w, time constant)
+        self._thermistors = []
+        for key in self.temperatures:
+            tp = spec.analog[key[0]][key[1]].params
+            self._thermistors.append((key, tp["target"], tp["ambient"],
+                                      tp["thermal_resistance"] * tp["winding_resistance"], tp["time_constant"]))
+        self._decay: dict[float, list[float]] = {}  # dt -> 1 - exp(-dt / tau) per thermistor
 
     def sample(self, ctx: SampleContext, fs: FaultState, noise: list[float]) -> tuple:
         spec, name = self.spec, self.name
         counts = [0] * len(spec.encoders)
         faulty = fs.any
+        angles = ctx.angles
         for ch, e, plant, motor in self._enc:
-            true = encoder_count(ctx.angles[plant][motor], e.counts_per_rev, e.sign)
+            true = encoder_count(angles[plant][motor], e.counts_per_rev, e.sign)
             last = self._enc_last[ch]
             if last is not None and not (faulty and fs.has("encoder_freeze", e.target, name)):
                 self._enc_counter[ch] += true - last
@@ -124,8 +141,9 @@ class TUeES030(SimSlave):
 
         volts = [0.0] * self._n_analog
         an, fsc, bits = spec.adc_noise, spec.adc_full_scale, spec.adc_bits
-        for flat, port, i, kind, params in self._analog:
-            v = self._volts(port, i, kind, params, ctx, fs)
+        for flat, port, i, kind, params, v in self._analog:
+            if v is None:
+                v = self._volts(port, i, kind, params, ctx, fs)
             volts[flat] = adc_volts(v + an * noise[n_cur + flat], fsc, bits)
         # one array, one view per port: a sample is never changed after it is written
         board = np.array(volts)
@@ -148,21 +166,21 @@ class TUeES030(SimSlave):
         return value * p["volts_per_unit"] + p["offset_volts"]
 
     def write(self, snapshot: tuple, fs: FaultState) -> None:
+        # the time stamp is the last port and the last message: a lost heartbeat skips it
         skip_time = fs.any and fs.has("heartbeat_loss", self.name, "bus")
-        for port, msg in zip(self.out_ports, snapshot):
-            if port is self.time_port and skip_time:
-                continue
+        for port, msg in zip(self.out_ports[:-1] if skip_time else self.out_ports, snapshot):
             port.write(msg)
 
     # -- commanding ------------------------------------------------------------------------
     def initial_record(self) -> tuple:
         return (False, tuple(0 for _ in self.spec.drives), (False,) * ES030_SIZES["digitalOuts"])
 
-    def _bits(self, port: Any, out: str) -> dict[int, int]:
+    def _command_values(self, port: Any, out: str) -> list[float] | None:
+        """The values of command port ``out`` as floats; None when it never received a
+        sample, drives no channel, or its sample is not numbers (its channels give 0)."""
         msg = read_latest(port)
-        clamps = self._clamps[out]
-        if msg is None or not clamps:
-            return {}
+        if msg is None or not self._clamps[out]:
+            return None
         values = getattr(msg, "values", None)
         try:
             # tolist: the same floats as float() of each entry, without numpy scalars
@@ -170,45 +188,57 @@ class TUeES030(SimSlave):
         except (TypeError, ValueError):
             self.complain_once(f"{out}:type", f"{out}: cannot read {type(values).__name__} as numbers; "
                                               "its channels are held at 0")
-            return {}
+            return None
         if len(vals) > self._max_values[out]:
             self.complain_once(f"{out}:size", f"{out}: {len(vals)} values for {ES030_SIZES[out]} "
                                               "channels; the extra ones are ignored")
-        if any(not math.isfinite(v) for v in vals):
+        if not all(map(math.isfinite, vals)):
             self.complain_once(f"{out}:nan", f"{out}: non-finite command {vals}; such channels output 0")
-        return {ch: command_bits(vals[ch], clamp) if ch < len(vals) else 0 for ch, clamp in clamps.items()}
+        return vals
 
     def read(self) -> tuple:
         en = read_latest(self.in_enable)
         enable = bool(en) if isinstance(en, (bool, np.bool_)) else False
-        bits = {"analogOuts": self._bits(self.in_analog, "analogOuts"),
-                "pwmDutyMotors": self._bits(self.in_pwm, "pwmDutyMotors")}
-        drive_bits = tuple([bits[d.output].get(d.channel, 0) for d in self.spec.drives])
+        values = {"analogOuts": self._command_values(self.in_analog, "analogOuts"),
+                  "pwmDutyMotors": self._command_values(self.in_pwm, "pwmDutyMotors")}
+        bits = []
+        for out, ch, clamp in self._drive_commands:
+            vals = values[out]
+            bits.append(command_bits(vals[ch], clamp) if vals is not None and ch < len(vals) else 0)
         dmsg = read_latest(self.in_digital)
         dvals = message_values(dmsg)
         n = self._n_douts
         douts = tuple([bool(dvals[i]) if i < len(dvals) else False for i in range(n)])
-        return (enable, drive_bits, douts)
+        return (enable, tuple(bits), douts)
 
     def apply(self, record: tuple, fs: FaultState, act: Actuation) -> None:
         enable, drive_bits, douts = record
-        self.digital_outs = douts if enable and not act.power_cut else (False,) * len(douts)
-        self.channel_currents = [0.0] * self._n_currents
+        on = enable and not act.power_cut
+        self.digital_outs = douts if on else (False,) * len(douts)
+        currents = [0.0] * self._n_currents
+        faulty = fs.any
         for (d, tgt), b in zip(self._drives, drive_bits):
-            if not enable or act.power_cut or (fs.any and fs.has("motor_disconnected", d.target)):
+            if not on or (faulty and fs.has("motor_disconnected", d.target)):
                 current = 0.0
             else:
-                extra = fs.get("amplifier_offset", d.target) if fs.any else None
+                extra = fs.get("amplifier_offset", d.target) if faulty else None
                 volts = (b + d.offset_bits + (extra or 0.0)) * d.volts_per_bit
-                current = min(d.amp_limit, max(-d.amp_limit, d.amp_gain * volts))
+                # min(limit, max(-limit, i)) as conditionals (the builtins' choice on ties and NaN)
+                i, limit = d.amp_gain * volts, d.amp_limit
+                i = i if i > -limit else -limit
+                current = i if i < limit else limit
             act.torques[tgt.plant][tgt.motor] += d.sign * d.torque_constant * current
             act.currents[d.target] = current
-            self.channel_currents[d.channel] += current
+            currents[d.channel] += current
+        self.channel_currents = currents
 
     def advance(self, dt: float, act: Actuation) -> None:
         # first-order winding temperature: tau dT/dt = T_amb + R_th R i^2 - T, exact step
-        for (port, i), temp in self.temperatures.items():
-            p = self.spec.analog[port][i].params
-            current = act.currents.get(p["target"], 0.0)
-            steady = p["ambient"] + p["thermal_resistance"] * p["winding_resistance"] * current * current
-            self.temperatures[(port, i)] = temp + (steady - temp) * (1.0 - math.exp(-dt / p["time_constant"]))
+        decay = self._decay.get(dt)
+        if decay is None:
+            decay = self._decay[dt] = [1.0 - math.exp(-dt / tc) for *_, tc in self._thermistors]
+        for (key, target, ambient, r_th_r, _), k in zip(self._thermistors, decay):
+            current = act.currents.get(target, 0.0)
+            steady = ambient + r_th_r * current * current
+            temp = self.temperatures[key]
+            self.temperatures[key] = temp + (steady - temp) * k

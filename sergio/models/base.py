@@ -36,7 +36,7 @@ from typing import Any, Mapping
 import numpy as np
 import scipy.linalg
 
-from sergio.models.motors import clip_torques
+from sergio.models.motors import clip_torques, torque_values
 from sergio.models.params import load_params
 
 WHEELS = ("wheel1", "wheel2", "wheel3", "wheel4")
@@ -74,6 +74,18 @@ def _max(a: float, b: float) -> float:
 def _min(a: float, b: float) -> float:
     """np.minimum on floats, likewise."""
     return a if a < b else b
+
+
+def _stop(v: float, impulse: float) -> float:
+    """``_coulomb`` on floats, ``-_min(_max(v, -impulse), impulse)`` in one call."""
+    m = v if v > -impulse else -impulse
+    return -(m if m < impulse else impulse)
+
+
+def _clip_unit(r: float) -> float:
+    """``_min(_max(r, -1.0), 1.0)`` in one call."""
+    m = r if r > -1.0 else -1.0
+    return m if m < 1.0 else 1.0
 
 
 # Slices of the state vector x.
@@ -162,9 +174,11 @@ class MecanumBase:
         self.slipping = np.zeros(4, dtype=bool)
         self._discrete: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
         self._roller_lhs: dict[tuple, np.ndarray] = {}
+        self._G_T = self.G.T  # one transposed view (the same strides, so the same BLAS call)
         self._mask_key: tuple | None = None
         self._mask_value = (np.zeros(4), np.zeros(4))
         self._mask_lists: tuple[list[float], list[float]] = ([0.0] * 4, [0.0] * 4)
+        self._slip_on_floor = False
         self._traction_list = np.broadcast_to(self.traction, (4,)).tolist()
         self._motor_impulse: dict[float, list[float]] = {}
         self._slip_limit = self.traction / self.k_c if self.k_c > 0.0 else np.full(4, np.inf)
@@ -173,21 +187,26 @@ class MecanumBase:
     def set_motor_torques(self, torques: np.ndarray) -> None:
         """Motor shaft torques [Nm], held until the next call; clipped to the motor's
         peak torque, non-finite entries read as 0."""
-        t = np.asarray(torques, dtype=float).reshape(-1)
-        if t.size != 4:
-            raise ValueError(f"MecanumBase: set_motor_torques needs 4 torques, got {t.size}")
+        t = torque_values(torques)
+        if len(t) != 4:
+            raise ValueError(f"MecanumBase: set_motor_torques needs 4 torques, got {len(t)}")
         self.tau = clip_torques(t, self.tau_max)
 
     def step(self, dt: float) -> None:
         """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``."""
         if not dt > 0.0:
             raise ValueError(f"MecanumBase: step dt must be positive, got {dt}")
-        n_sub = max(1, int(np.ceil(dt / self.h_max - 1e-9)))
+        n_sub = max(1, math.ceil(dt / self.h_max - 1e-9))
         h = dt / n_sub
         phi, gamma = self._discretisation(h)
-        tau = np.where(self.disconnected, 0.0, self.tau)
+        # np.where(disconnected, 0, tau) only when a motor is disconnected (a fault):
+        # otherwise tau as it is, the same values
+        tau = self.tau
+        if any(self.disconnected.tolist()):
+            tau = np.where(self.disconnected, 0.0, tau)
+        drive = gamma.dot(tau)  # the input's part of the exact step, the same every substep
         for _ in range(n_sub):
-            self._substep(h, phi, gamma, tau)
+            self._substep(h, phi, drive)
         self.t += dt
 
     def motor_angles(self) -> np.ndarray:
@@ -292,6 +311,9 @@ class MecanumBase:
             self._mask_key = key
             self._mask_value = (self._contact(), self._gripping())
             self._mask_lists = (self._mask_value[0].tolist(), self._mask_value[1].tolist())
+            # a slipping wheel on the floor (the first test of _traction_acts)
+            self._slip_on_floor = any(s and c > 0.0
+                                      for s, c in zip(self.slipping.tolist(), self._mask_lists[0]))
         return self._mask_value
 
     def _rates(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
@@ -326,44 +348,48 @@ class MecanumBase:
             self._discrete[key] = (ed[:_N_X, :_N_X].copy(), ed[:_N_X, _N_X:].copy())
         return self._discrete[key]
 
-    def _substep(self, h: float, phi: np.ndarray, gamma: np.ndarray, tau: np.ndarray) -> None:
+    def _substep(self, h: float, phi: np.ndarray, drive: np.ndarray) -> None:
         # The element-wise part runs on floats (numpy costs a microsecond a call on these
         # 4-vectors), the matrix products stay numpy's: the same operations in the same
-        # order as the array form, so the same bits. _max/_min keep numpy's choice of
-        # the second operand on a tie (it decides the sign of a zero).
-        xs = (phi @ self.x + gamma @ tau).tolist()
+        # order as the array form, so the same bits. _stop keeps numpy's choice of the
+        # second operand on a tie of maximum/minimum (it decides the sign of a zero).
+        # Products are written a.dot(b): the same BLAS gemv call as a @ b (the same bits,
+        # checked on these shapes), at half the call overhead.
+        x_lin = phi.dot(self.x) + drive
+        xs = x_lin.tolist()
         contact, grip = self._mask
         cl, gl = self._mask_lists
         # Coulomb friction of motors (brushes, gearbox) and wheels (rolling), implicit.
         im = self._motor_impulse.get(h)
         if im is None:
             im = self._motor_impulse[h] = np.broadcast_to(h * self.fc_m / self.J_m, (4,)).tolist()
-        iw = ((h * self.fc_roll / self.J_w) * contact).tolist()
+        k_roll = h * self.fc_roll / self.J_w
         half = 0.5 * h
         for i in range(4):
-            v, c = xs[12 + i], im[i]
-            d = -_min(_max(v, -c), c)
+            v = xs[12 + i]
+            d = _stop(v, im[i])
             xs[12 + i] = v + d
             xs[i] += half * d
         for i in range(4):
-            v, c = xs[16 + i], iw[i]
-            d = -_min(_max(v, -c), c)
+            v = xs[16 + i]
+            d = _stop(v, k_roll * cl[i])
             xs[16 + i] = v + d
             xs[4 + i] += half * d
             xs[8 + i] += (half * gl[i]) * d
         if not self.air:
             vx, vy, wz = xs[20], xs[21], xs[22]
+            # x_lin[20:23]: the velocity as in xs (the friction loops above leave it)
+            dv = self._roller_impulse(h, x_lin[20:23], cl)
             # the robot frame turns with wphi (the linear part leaves this out)
-            dv = self._roller_impulse(h, np.array(xs[20:23]), contact).tolist()
             dv[0] += h * wz * vy
             dv[1] -= h * wz * vx
             for j in range(3):
                 xs[20 + j] += dv[j]
-            tdv = (self.T @ np.array(dv)).tolist()
+            tdv = self.T.dot(np.array(dv)).tolist()
             for i in range(4):
                 xs[8 + i] -= (half * gl[i]) * tdv[i]
             x = np.array(xs)
-            if self._traction_acts(x, xs, cl, gl):
+            if self._traction_acts(x, xs, gl):
                 self._traction(h, x, contact, grip)
                 xs = x.tolist()
             vx, vy, wz = xs[20], xs[21], xs[22]
@@ -375,15 +401,15 @@ class MecanumBase:
         else:
             self.x = np.array(xs)
 
-    def _traction_acts(self, x: np.ndarray, xs: list[float], contact: list[float],
-                       grip: list[float]) -> bool:
+    def _traction_acts(self, x: np.ndarray, xs: list[float], grip: list[float]) -> bool:
         """True when ``_traction`` would change anything: a gripping contact over the
-        limit or a slipping one on the floor (its own tests, on floats)."""
-        if any(s and c > 0.0 for s, c in zip(self.slipping.tolist(), contact)):
+        limit or a slipping one on the floor (its own tests, on floats; ``grip`` and the
+        slip test come from ``_mask`` of this substep)."""
+        if self._slip_on_floor:
             return True
         if not any(grip):
             return False
-        tv = (self.T @ x[_V]).tolist()
+        tv = self.T.dot(x[_V]).tolist()
         k_c, c_c, lim = self.k_c, self.c_c, self._traction_list
         for i in range(4):
             tau_c = k_c * xs[8 + i] + c_c * (xs[16 + i] - tv[i])
@@ -428,18 +454,17 @@ class MecanumBase:
         c, s = math.cos(self.pose[2]), math.sin(self.pose[2])
         return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
 
-    def _roller_impulse(self, h: float, v: np.ndarray, contact: np.ndarray) -> np.ndarray:
+    def _roller_impulse(self, h: float, v: np.ndarray, contact: list[float]) -> list[float]:
         """Velocity change by the rollers' Coulomb friction over ``h``; linear below
         ``roller_velocity_eps`` of sideways hub speed and integrated linearly implicitly
-        there, so it settles instead of chattering."""
+        there, so it settles instead of chattering. ``contact``: 1.0 or 0.0 per wheel."""
         if self.fc_roller == 0.0:
-            return np.zeros(3)
+            return [0.0, 0.0, 0.0]
         # element-wise on floats (see _substep), the products by G stay numpy's
         scale, fc = 1.0 / self.v_eps, -self.fc_roller
-        ratio = [r * scale for r in (self.G @ v).tolist()]
-        cl = self._mask_lists[0] if contact is self._mask_value[0] else contact.tolist()
-        inside_l = [abs(r) < 1.0 and c > 0.0 for r, c in zip(ratio, cl)]
-        force = self.G.T @ np.array([(fc * c) * _min(_max(r, -1.0), 1.0) for r, c in zip(ratio, cl)])
+        ratio = [r * scale for r in self.G.dot(v).tolist()]
+        inside_l = [abs(r) < 1.0 and c > 0.0 for r, c in zip(ratio, contact)]
+        force = self._G_T.dot(np.array([(fc * c) * _clip_unit(r) for r, c in zip(ratio, contact)]))
         key = (h, bytes(inside_l))  # the bytes of the bool array the cache was keyed on
         lhs_inv = self._roller_lhs.get(key)
         if lhs_inv is None:
@@ -447,4 +472,4 @@ class MecanumBase:
             slope = inside * (self.fc_roller / self.v_eps)
             lhs_inv = np.linalg.inv(self.M + h * (self.G.T * slope) @ self.G)
             self._roller_lhs[key] = lhs_inv
-        return lhs_inv @ (h * force)
+        return lhs_inv.dot(h * force).tolist()

@@ -31,7 +31,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from sergio.models import torso_geometry as geo
-from sergio.models.motors import clip_torques
+from sergio.models.motors import clip_torques, torque_values
 from sergio.models.params import load_params
 
 DRIVES = ("legs", "trunk")
@@ -105,10 +105,19 @@ class Torso:
         self._load_constants = (float(self.g), self.link.tolist(), self.P.tolist(),
                                 float(self.com_offset), float(self.m_arms))
         self._springs = bool(np.any(self.n_springs > 0.0))
+        self._calliper_offset = np.broadcast_to(self.calliper_offset, (2,)).tolist()
+        self._brake_torque = np.broadcast_to(self.brake_torque, (2,)).tolist()
+        # the last load computed, by spindle lengths: the torso often stands still (brakes,
+        # static friction), and the load is a function of the lengths alone
+        self._load_at: tuple[float, float] | None = None
+        self._load_value = (0.0, 0.0)
+        self._gas_springs_at: tuple[float, float] | None = None
+        self._gas_springs_value = (0.0, 0.0)
 
         self.t = 0.0
         self.tau = np.zeros(2)
         self.l0 = p["initial.spindle_lengths"]
+        self._l0 = self.l0.tolist()
         self.l = self.l0.copy()
         self.v = np.zeros(2)
         self.brakes = np.full(2, bool(p["brakes.initially_engaged"]))
@@ -145,9 +154,9 @@ class Torso:
     def set_motor_torques(self, torques: np.ndarray) -> None:
         """Motor shaft torques [Nm] (legs, trunk), held until the next call; clipped to the
         motor's peak torque, non-finite entries read as 0."""
-        t = np.asarray(torques, dtype=float).reshape(-1)
-        if t.size != 2:
-            raise ValueError(f"Torso: set_motor_torques needs 2 torques (legs, trunk), got {t.size}")
+        t = torque_values(torques)
+        if len(t) != 2:
+            raise ValueError(f"Torso: set_motor_torques needs 2 torques (legs, trunk), got {len(t)}")
         self.tau = clip_torques(t, self.tau_max)
 
     def step(self, dt: float) -> None:
@@ -155,11 +164,12 @@ class Torso:
         (less when the end stops need it)."""
         if not dt > 0.0:
             raise ValueError(f"Torso: step dt must be positive, got {dt}")
-        n_sub = max(1, int(np.ceil(dt / self.h_max - 1e-9)))
+        n_sub = max(1, math.ceil(dt / self.h_max - 1e-9))
         h = dt / n_sub
-        tau = np.where(self.disconnected, 0.0, self.tau).tolist()
-        hold = self.brakes & ~self.brake_released
-        brake = np.where(hold, self.brake_torque, 0.0).tolist()
+        # np.where(disconnected, 0, tau) and np.where(brakes & ~released, holding, 0) on floats
+        tau = [0.0 if off else t for t, off in zip(self.tau.tolist(), self.disconnected.tolist())]
+        brake = [torque if on and not released else 0.0 for torque, on, released
+                 in zip(self._brake_torque, self.brakes.tolist(), self.brake_released.tolist())]
         l, v = self.l.tolist(), self.v.tolist()
         for _ in range(n_sub):
             self._substep(h, tau, brake, l, v)
@@ -168,21 +178,26 @@ class Torso:
 
     def motor_angles(self) -> np.ndarray:
         """Motor shaft angles [rad] (legs, trunk), 0 at the initial pose."""
-        return self.gain * (self.l - self.l0)
+        # gain * (l - l0) on floats (the bus asks every cycle)
+        return np.array([g * (li - l0) for g, li, l0 in zip(self._gain, self.l.tolist(), self._l0)])
 
     def sensors(self) -> dict[str, np.ndarray]:
         """``calipers``: [leg, trunk] calliper readings [m] of the gas springs, unwrapped
         and unquantised (the bus wraps at 0.65536 m, quantises and swaps the wiring);
         reading = gas-spring length - ``callipers.offset``, so InitCalipherToSpindle's
         ``offset_caliphers`` recover the length."""
-        return {"calipers": self.gas_spring_lengths() - self.calliper_offset}
+        x1, x2 = self._gas_spring_floats()
+        o1, o2 = self._calliper_offset
+        return {"calipers": np.array([x1 - o1, x2 - o2])}
 
     def set_brakes(self, engaged: np.ndarray) -> None:
         """Brakes (legs, trunk): engaged ones hold their spindle up to ``brakes.holding_torque``."""
-        b = np.asarray(engaged, dtype=bool).reshape(-1)
+        if type(engaged) is list and engaged == self.brakes.tolist():
+            return  # unchanged (the bus sends them every cycle)
+        b = np.array(engaged, dtype=bool).reshape(-1)  # a copy
         if b.size != 2:
             raise ValueError(f"Torso: set_brakes needs 2 values (legs, trunk), got {b.size}")
-        self.brakes = b.copy()
+        self.brakes = b
 
     def inject(self, kind: str, target: str, active: bool) -> bool:
         """Switch a plant fault: ``motor_disconnected`` or ``brake_released`` on ``legs`` or
@@ -217,12 +232,20 @@ class Torso:
 
     def gas_spring_lengths(self) -> np.ndarray:
         """[leg, trunk] gas-spring lengths [m] at the current pose."""
-        # geo's formulas on floats: the bus asks every cycle (calliper readings)
+        return np.array(self._gas_spring_floats())
+
+    def _gas_spring_floats(self) -> tuple[float, float]:
+        # geo's formulas on floats: the bus asks every cycle (calliper readings); kept
+        # for the last lengths, as the load in _load_floats
         l1, l2 = self.l.tolist()
-        q0 = math.acos(min(1.0, max(-1.0, (l1 * l1 - geo.C1) / geo.C2))) - geo.C3
-        q2 = math.acos(min(1.0, max(-1.0, (l2 * l2 - geo.C4) / geo.C5))) + geo.C6
-        return np.array([math.sqrt(geo.GS1_A - geo.GS1_B * math.cos(q0 + geo.C9)),
-                         math.sqrt(geo.GS2_A - geo.GS2_B * math.cos(q2 - geo.GS2_OFFSET))])
+        if (l1, l2) == self._gas_springs_at:
+            return self._gas_springs_value
+        q0 = math.acos(geo.clip_unit((l1 * l1 - geo.C1) / geo.C2)) - geo.C3
+        q2 = math.acos(geo.clip_unit((l2 * l2 - geo.C4) / geo.C5)) + geo.C6
+        self._gas_springs_at = (l1, l2)
+        self._gas_springs_value = (math.sqrt(geo.GS1_A - geo.GS1_B * math.cos(q0 + geo.C9)),
+                                   math.sqrt(geo.GS2_A - geo.GS2_B * math.cos(q2 - geo.GS2_OFFSET)))
+        return self._gas_springs_value
 
     def joint_loads(self, q0: float, q2: float) -> np.ndarray:
         """Generalised forces [Q0, Q2] [Nm] of gravity and gas springs, dV/dq (eq. 3.36-3.37
@@ -255,10 +278,15 @@ class Torso:
         return np.array(self._load_floats(float(l[0]), float(l[1])))
 
     def _load_floats(self, l1: float, l2: float) -> tuple[float, float]:
-        """``load_torques`` on floats, for the integrator."""
+        """``load_torques`` on floats, for the integrator (kept for the last lengths:
+        equal lengths give equal bits, the lengths lie far from a signed zero)."""
+        if (l1, l2) == self._load_at:
+            return self._load_value
         q0, q2, lever1, lever2, q1, dq1 = geo.levers_and_knee(l1, l2)
         q_0, q_2 = self._joint_load_floats(q0, q1, dq1, q2)
-        return q_0 / (self._gain[0] * lever1), q_2 / (self._gain[1] * lever2)
+        self._load_at = (l1, l2)
+        self._load_value = (q_0 / (self._gain[0] * lever1), q_2 / (self._gain[1] * lever2))
+        return self._load_value
 
     def friction_levels(self, load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Friction torque [Nm] resisting motion (up: lengthening, down), without brakes."""

@@ -90,11 +90,18 @@ def trunk_gas_spring(q2: FloatOrArray) -> tuple[FloatOrArray, FloatOrArray]:
     return x, GS2_B * np.sin(q2 - GS2_OFFSET) / (2.0 * x)
 
 
+def clip_unit(x: float) -> float:
+    """``min(1.0, max(-1.0, x))`` as conditionals (the builtins' result, NaN included;
+    the builtins cost a quarter microsecond a call)."""
+    m = x if x > -1.0 else -1.0
+    return m if m < 1.0 else 1.0
+
+
 def levers_and_knee(l1: float, l2: float) -> tuple[float, float, float, float, float, float]:
     """Scalar fast path for the integrator: (q0, q2, dl1/dq0, dl2/dq2, q1, dq1/dq0) from
     the spindle lengths; the same formulas as the functions above, on floats."""
-    q0 = math.acos(min(1.0, max(-1.0, (l1 * l1 - C1) / C2))) - C3
-    q2 = math.acos(min(1.0, max(-1.0, (l2 * l2 - C4) / C5))) + C6
+    q0 = math.acos(clip_unit((l1 * l1 - C1) / C2)) - C3
+    q2 = math.acos(clip_unit((l2 * l2 - C4) / C5)) + C6
     lever1 = -C2 * math.sin(q0 + C3) / (2.0 * l1)
     lever2 = -C5 * math.sin(q2 - C6) / (2.0 * l2)
     u = C7 - C8 * math.cos(q0 + C9)
@@ -105,7 +112,8 @@ def levers_and_knee(l1: float, l2: float) -> tuple[float, float, float, float, f
     for num, den in ((C10, C11), (C12, C13)):
         a = (num - u) / (den * x1)
         da = (-du * den * x1 - (num - u) * den * dx1) / (den * x1) ** 2
-        a = min(1.0, max(-1.0, a))
+        a = clip_unit(a)
         q1 -= math.acos(a)
-        dq1 += da / math.sqrt(max(1.0 - a * a, 1e-12))
+        b = 1.0 - a * a
+        dq1 += da / math.sqrt(1e-12 if 1e-12 > b else b)  # max(b, 1e-12), as the builtin
     return q0, q2, lever1, lever2, q1, dq1
