@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import importlib
 import logging
-import math
 from pathlib import Path
 from typing import Any, Protocol
 
@@ -33,27 +32,7 @@ class Plant(Protocol):
         """Torques [Nm] at the motor shafts, one per motor, held until the next call."""
 
     def step(self, dt: float) -> None:
-        """Semi-implicit Euler: viscous friction implicit (stable for any dt), Coulomb
-        friction removes at most the velocity it can in ``dt`` (so it sticks, never
-        reverses the motion). Plain floats: a handful of motors is faster than numpy."""
-        angles, vels = self.angles.tolist(), self.velocities.tolist()
-        torques = self.torques.tolist()
-        held = (self.brakes | self.blocked).tolist()
-        lifted = self.lifted.tolist()
-        for i in range(self.n_motors):
-            if held[i]:
-                vels[i] = 0.0
-                continue
-            scale = self.lifted_ratio if lifted[i] else 1.0
-            j = self._j[i] * scale
-            denom = 1.0 + dt * self._b[i] * scale / j
-            v1 = (vels[i] + dt * (torques[i] - self._load[i] * scale) / j) / denom
-            slack = abs(v1) - dt * self._c[i] * scale / j / denom
-            v2 = math.copysign(slack, v1) if slack > 0.0 else 0.0
-            vels[i] = v2
-            angles[i] += v2 * dt
-        self.angles = np.array(angles)
-        self.velocities = np.array(vels)
+        """Advance the physics by ``dt`` seconds under the torques last set."""
 
     def motor_angles(self) -> np.ndarray:
         """Shaft angles [rad], one per motor."""
