@@ -135,6 +135,14 @@ class SimBus:
             return True
         return False
 
+    def prepare(self, dt: float) -> None:
+        """Let the plants precompute what depends on the cycle time ``dt`` (called when
+        the master starts), so that the first cycle costs what the others do."""
+        for plant in self.plants.values():
+            prepare = getattr(plant, "prepare", None)
+            if prepare is not None:
+                prepare(dt)
+
     def cycle(self, t: float, dt: float) -> None:
         """Run one bus cycle at time ``t`` and integrate the plants over ``dt``."""
         fs = self.faults.update(t, self.plants)

@@ -24,7 +24,8 @@ class PlantError(Exception):
 
 
 class Plant(Protocol):
-    """What the bus needs of a plant (``set_brakes`` and ``inject`` are optional)."""
+    """What the bus needs of a plant (``set_brakes``, ``inject`` and ``prepare(dt)``, which
+    precomputes what depends on the cycle time before the first cycle, are optional)."""
 
     n_motors: int
 

@@ -136,6 +136,8 @@ class SoemMasterComponent(TaskContext):
     def start_hook(self) -> bool:
         self.require(self.period() > 0, f"{self.name}: needs a periodic activity (the bus cycle), "
                                         f"its period is {self.period()} s")
+        if self.sim is not None:
+            self.sim.prepare(self.period())
         return True
 
     def update_hook(self) -> None:

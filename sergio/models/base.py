@@ -192,12 +192,22 @@ class MecanumBase:
             raise ValueError(f"MecanumBase: set_motor_torques needs 4 torques, got {len(t)}")
         self.tau = clip_torques(t, self.tau_max)
 
-    def step(self, dt: float) -> None:
-        """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``."""
+    def prepare(self, dt: float) -> None:
+        """Compute the exact discretisation for steps of ``dt`` now (the bus calls this
+        at start), not in the first cycle: a matrix exponential of 27 x 27 takes
+        milliseconds, which a real-time first cycle does not have."""
+        self._discretisation(self._substeps(dt)[1])
+
+    def _substeps(self, dt: float) -> tuple[int, float]:
+        """How many equal substeps of at most ``integration.max_substep`` make ``dt``, and their length."""
         if not dt > 0.0:
             raise ValueError(f"MecanumBase: step dt must be positive, got {dt}")
         n_sub = max(1, math.ceil(dt / self.h_max - 1e-9))
-        h = dt / n_sub
+        return n_sub, dt / n_sub
+
+    def step(self, dt: float) -> None:
+        """Integrate ``dt`` seconds in equal substeps of at most ``integration.max_substep``."""
+        n_sub, h = self._substeps(dt)
         phi, gamma = self._discretisation(h)
         # np.where(disconnected, 0, tau) only when a motor is disconnected (a fault):
         # otherwise tau as it is, the same values

@@ -223,3 +223,15 @@ def _random_run(fused, periods, links):
 @given(graphs())
 def test_any_graph_runs_the_same_with_and_without_specialised_hooks(graph):
     assert _random_run(True, *graph) == _random_run(False, *graph)
+
+
+def test_components_of_one_shape_share_the_compiled_code_and_not_their_ports():
+    a, b, c = Source("a"), Source("b"), Source("c")
+    sa, sb = Sink("sa"), Sink("sb")
+    connect(a.out, sa.in_)
+    connect(b.out, sb.in_)
+    connect(c.out, sa.queued, ConnPolicy(type=ConnPolicy.BUFFER, size=2))
+    ha, hb, hc = specialise(a), specialise(b), specialise(c)
+    assert ha.__code__ is hb.__code__ and hc.__code__ is not ha.__code__
+    ha()
+    assert sa.in_.read() == (NewData, 1.0) and sb.in_.read() == (NoData, None)

@@ -337,3 +337,15 @@ def test_deterministic_with_a_seed_and_seeded_imperfections():
     ideal = MecanumBase(None, np.random.default_rng(7))
     run(ideal, 0.5, T_TAU @ [0.0, 120.0, 0.0])
     assert abs(ideal.truth()["pose"][2]) < 1e-9
+
+
+def test_prepare_computes_the_first_cycles_discretisation_in_advance():
+    # the bus calls prepare(dt) when the master starts: a real-time first cycle has no
+    # milliseconds for a matrix exponential
+    plant = MecanumBase()
+    plant.prepare(0.001)
+    assert len(plant._discrete) == 1
+    ready = dict(plant._discrete)
+    plant.set_motor_torques(np.array([0.1, -0.1, 0.1, -0.1]))
+    plant.step(0.001)
+    assert plant._discrete.keys() == ready.keys()
