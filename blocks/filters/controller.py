@@ -3,15 +3,15 @@ from __future__ import annotations
 
 import difflib
 import logging
+import math
 
 import numpy as np
 
 from deployer.core import (Input, InputPort, NewData, NoData, Output, Property, TaskContext,
                            component)
-from deployer.core.types import all_finite
 
 from . import checks
-from .discretise import (Prototype, lead_lag, low_pass_2, skewed_notch, tdf2_step, tustin,
+from .discretise import (Prototype, Tdf2Bank, lead_lag, low_pass_2, skewed_notch, tustin,
                          weak_integrator)
 
 log = logging.getLogger("deployer")
@@ -31,12 +31,12 @@ _DESIGNS = {"WeakIntegrator": weak_integrator, "LeadLag": lead_lag, "Notch": ske
 
 
 class _Stage:
-    """One filter of the chain: coefficients and the state of every element."""
-    __slots__ = ("name", "b", "a", "z")
+    """One filter of the chain: coefficients and, as floats, the state of every element."""
+    __slots__ = ("name", "b", "a", "bank")
 
     def __init__(self, name: str, b: np.ndarray, a: np.ndarray) -> None:
         self.name, self.b, self.a = name, b, a
-        self.z = np.zeros((b.shape[0], b.shape[1] - 1))
+        self.bank = Tdf2Bank(b, a)
 
 
 @component("FILTERS::Controller")
@@ -171,7 +171,7 @@ class Controller(TaskContext):
     def reset(self) -> None:
         """Zero the state of every filter."""
         for s in self.stages:
-            s.z = np.zeros_like(s.z)
+            s.bank.reset()
 
     def _read(self, port: InputPort, n: int) -> np.ndarray | None:
         """The latest sample of ``port`` (zeros before the first), None if unusable."""
@@ -180,37 +180,47 @@ class Controller(TaskContext):
             return np.zeros(n)
         return self.guard.vector(port.name, sample, n)
 
-    def _checked(self, name: str, x: np.ndarray | None, size: int) -> np.ndarray:
-        """``x``, NaN-filled when unusable, its non-finite entries reported."""
+    def _floats(self, name: str, x: np.ndarray | None, size: int) -> list[float]:
+        """``x`` as floats, NaN-filled when unusable, its non-finite entries reported."""
         if x is None:
-            return np.full(size, np.nan)
-        if not all_finite(x):
+            return [math.nan] * size
+        v = x.tolist()
+        if not all(map(math.isfinite, v)):
             self.guard.finite(name, x)
-        return x
+        return v
 
     def update_hook(self) -> None:
         status, sample = self.pos_in.read()
         if status != NewData:
             return
         n = len(self.gain)
-        pos = self._checked("pos_in", self.guard.vector("pos_in", sample, n), n)
-        ref = np.concatenate([self._checked(p.name, self._read(p, p.size), p.size)
-                              for p in self.ref_ports])
-        err = ref - pos
-        self.references.write(ref)
-        self.jointErrors.write(err)
+        # Python floats from here on: numpy costs about a microsecond a call on these
+        # short vectors; the same element-wise operations in the same order give its bits
+        pos = self._floats("pos_in", self.guard.vector("pos_in", sample, n), n)
+        ref: list[float] = []
+        for p in self.ref_ports:
+            size = p.size
+            ref += self._floats(p.name, self._read(p, size), size)
+        err = [r - x for r, x in zip(ref, pos)]
+        self.references.write(np.array(ref))
+        self.jointErrors.write(np.array(err))
         status, enabled = self.enable.read()
         if status == NoData or not enabled:
             self.out.write(np.zeros(n))
             return
         # a bad element outputs 0 and its filters hold their state; the others run on
-        active = None if all_finite(err) else np.isfinite(err)
-        u = self.gain * err
+        active = None if all(map(math.isfinite, err)) else [math.isfinite(e) for e in err]
+        u = [g * e for g, e in zip(self.gain.tolist(), err)]
         for s in self.stages:
-            u = tdf2_step(s.b, s.a, s.z, u, active=active)
+            u = s.bank.step(u, active)
         for p in self.ffw_ports:
             f = self._read(p, n)
-            if f is not None:
-                u = u + np.where(self.guard.finite(p.name, f), f, 0.0)
-        # u is a fresh array: written as it is when every element is good
-        self.out.write(u if active is None else np.where(active, u, 0.0))
+            if f is None:
+                continue
+            fs = f.tolist()
+            if not all(map(math.isfinite, fs)):  # a bad entry adds 0.0 (and is reported)
+                fs = [fi if ok else 0.0 for fi, ok in zip(fs, self.guard.finite(p.name, f).tolist())]
+            u = [ui + fi for ui, fi in zip(u, fs)]
+        if active is not None:
+            u = [ui if a else 0.0 for ui, a in zip(u, active)]
+        self.out.write(np.array(u))

@@ -206,16 +206,100 @@ def tdf2_step(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray,
 def _tdf2_floats(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray) -> np.ndarray:
     """``tdf2_step`` without a mask, on floats: numpy costs about a microsecond a call
     on these short vectors. The same operations in the same order, so the same bits."""
-    bl, al, zl = b.tolist(), a.tolist(), z.tolist()
-    ys, new = [], []
-    for bi, ai, zi, xi in zip(bl, al, zl, x.tolist()):
+    zl = z.tolist()
+    ys = tdf2_floats(b.tolist(), a.tolist(), zl, x.tolist())
+    if z.size:
+        z[...] = zl
+    return np.array(ys)
+
+
+def tdf2_floats(b: list[list[float]], a: list[list[float]], z: list[list[float]],
+                x: list[float], active: list[bool] | None = None,
+                fill: float = math.nan) -> list[float]:
+    """``tdf2_step`` on Python floats: coefficient rows ``b``, ``a`` and state rows ``z``
+    as lists (``z`` updated in place, every row of one length m), one input per row.
+
+    The operations of the numpy version element by element in the same order
+    (``b1 x - a1 y + z1``, left to right), so the same bits. An element where ``active``
+    is False keeps its state and outputs ``fill`` (``tdf2_step`` outputs NaN).
+    """
+    step = _STEPS.get(len(z[0]) if z else 0, _step_any)
+    if active is None:
+        return step(b, a, z, x)
+    return [step([bi], [ai], [zi], [xi])[0] if on else fill
+            for bi, ai, zi, xi, on in zip(b, a, z, x, active)]
+
+
+def _step_any(b: list[list[float]], a: list[list[float]], z: list[list[float]],
+              x: list[float]) -> list[float]:
+    """``tdf2_floats`` of any order m, without a mask."""
+    ys = []
+    for bi, ai, zi, xi in zip(b, a, z, x):
         m = len(zi)
         yi = bi[0] * xi + (zi[0] if m else 0.0)
-        row = [bi[j + 1] * xi - ai[j + 1] * yi + zi[j + 1] for j in range(m - 1)]
+        for j in range(m - 1):  # z[j + 1] is read before it is overwritten
+            zi[j] = bi[j + 1] * xi - ai[j + 1] * yi + zi[j + 1]
         if m:
-            row.append(bi[m] * xi - ai[m] * yi)
+            zi[m - 1] = bi[m] * xi - ai[m] * yi
         ys.append(yi)
-        new.append(row)
-    if z.size:
-        z[...] = new
-    return np.array(ys)
+    return ys
+
+
+def _step_1(b: list[list[float]], a: list[list[float]], z: list[list[float]],
+            x: list[float]) -> list[float]:
+    """``_step_any`` unrolled for first order (weak integrator, lead-lag)."""
+    ys = []
+    for bi, ai, zi, xi in zip(b, a, z, x):
+        yi = bi[0] * xi + zi[0]
+        zi[0] = bi[1] * xi - ai[1] * yi
+        ys.append(yi)
+    return ys
+
+
+def _step_2(b: list[list[float]], a: list[list[float]], z: list[list[float]],
+            x: list[float]) -> list[float]:
+    """``_step_any`` unrolled for second order (low-pass, notch, PID)."""
+    ys = []
+    for bi, ai, zi, xi in zip(b, a, z, x):
+        yi = bi[0] * xi + zi[0]
+        zi[0] = bi[1] * xi - ai[1] * yi + zi[1]
+        zi[1] = bi[2] * xi - ai[2] * yi
+        ys.append(yi)
+    return ys
+
+
+_STEPS = {1: _step_1, 2: _step_2}
+
+
+class Tdf2Bank:
+    """``n`` TDF-II filters whose coefficients and state are kept as Python floats.
+
+    What the components step every sample: ``tdf2_floats`` on coefficients converted
+    once (``b``, ``a``: arrays of shape (n, m + 1) as for ``tdf2_step``), without numpy
+    calls on vectors of a few elements.
+    """
+    __slots__ = ("b", "a", "z", "_step")
+
+    def __init__(self, b: np.ndarray, a: np.ndarray) -> None:
+        self.b: list[list[float]] = np.asarray(b, dtype=float).tolist()
+        self.a: list[list[float]] = np.asarray(a, dtype=float).tolist()
+        self.z: list[list[float]] = [[0.0] * (len(row) - 1) for row in self.b]
+        self._step = _STEPS.get(len(self.z[0]) if self.z else 0, _step_any)
+
+    def __len__(self) -> int:
+        return len(self.b)
+
+    def reset(self) -> None:
+        """Zero the state of every element."""
+        self.z = [[0.0] * len(zi) for zi in self.z]
+
+    def state(self) -> np.ndarray:
+        """The state as an array of shape (n, m) (a copy), as ``tdf2_step`` keeps it."""
+        return np.array(self.z, dtype=float).reshape(len(self.z), len(self.b[0]) - 1 if self.b else 0)
+
+    def step(self, x: list[float], active: list[bool] | None = None,
+             fill: float = math.nan) -> list[float]:
+        """One sample of every filter (see ``tdf2_floats``)."""
+        if active is None:
+            return self._step(self.b, self.a, self.z, x)
+        return tdf2_floats(self.b, self.a, self.z, x, active, fill)

@@ -1,6 +1,8 @@
 """FILTERS::FeedForward: Coulomb, direction, viscous and acceleration feedforward."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
@@ -33,11 +35,15 @@ class FeedForward(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.gains: dict[str, np.ndarray] = {}
+        self.rows: list[tuple[float, float, float, float]] = []
         self.guard = checks.InputGuard(self)
 
     def configure_hook(self) -> bool:
         n = checks.vector_size(self)
         self.gains = {g: checks.sized(self, g, n) for g in self.GAINS}
+        # per element (coulomb, direction, viscous, acceleration) as floats, for update_hook
+        self.rows = list(zip(*(self.gains[g].tolist() for g in
+                               ("coulomb_gain", "direction_gain", "viscous_gain", "acceleration_gain"))))
         return True
 
     def update_hook(self) -> None:
@@ -56,8 +62,18 @@ class FeedForward(TaskContext):
             if a is None:
                 self.out.write(np.zeros(n))
                 return
-        ok = self.guard.finite("vel_in", v) & self.guard.finite("acc_in", a)
-        g = self.gains
-        y = (np.sign(v) * g["coulomb_gain"] + (v != 0) * g["direction_gain"]
-             + g["viscous_gain"] * v + g["acceleration_gain"] * a)
-        self.out.write(np.where(ok, y, 0.0))
+        vs, as_ = v.tolist(), a.tolist()
+        for port, x, xs in (("vel_in", v, vs), ("acc_in", a, as_)):
+            if not all(map(math.isfinite, xs)):
+                self.guard.finite(port, x)  # reports the first bad entry
+        # on floats: numpy's sign(v) * c + (v != 0) * d + viscous * v + acceleration * a,
+        # the same operations in the same order (its bits), 0 where v or a is not finite
+        y = [_sign(vi) * c + (1.0 if vi != 0 else 0.0) * d + visc * vi + acc * ai
+             if math.isfinite(vi) and math.isfinite(ai) else 0.0
+             for (c, d, visc, acc), vi, ai in zip(self.rows, vs, as_)]
+        self.out.write(np.array(y))
+
+
+def _sign(v: float) -> float:
+    """``np.sign`` of one float: 1.0, -1.0, 0.0 for either zero, NaN for NaN."""
+    return 1.0 if v > 0.0 else -1.0 if v < 0.0 else 0.0 if v == 0.0 else v

@@ -7,10 +7,9 @@ from typing import ClassVar
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext
-from deployer.core.types import all_finite
 
 from . import checks
-from .discretise import Discrete, Prototype, tdf2_step, tustin
+from .discretise import Discrete, Prototype, Tdf2Bank, tustin
 
 
 class LtiFilter(TaskContext):
@@ -39,7 +38,8 @@ class LtiFilter(TaskContext):
         super().__init__(name)
         self.b = np.ones((1, 1))
         self.a = np.ones((1, 1))
-        self.z = np.zeros((1, 0))
+        # coefficients and state as floats: every sample steps them (tdf2_step's bits)
+        self.bank = Tdf2Bank(self.b, self.a)
         self.guard = checks.InputGuard(self)
 
     def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
@@ -58,7 +58,7 @@ class LtiFilter(TaskContext):
         ts = checks.sampling_time(self)
         disc = self.design(n, ts)
         self.b, self.a = disc.b, disc.a
-        self.z = np.zeros((n, self.b.shape[1] - 1))
+        self.bank = Tdf2Bank(self.b, self.a)
         return True
 
     def start_hook(self) -> bool:
@@ -69,19 +69,18 @@ class LtiFilter(TaskContext):
         status, sample = self.in_.read()
         if status != NewData:
             return
-        n = self.b.shape[0]
+        n = len(self.bank)
         x = self.guard.vector("in", sample, n)
         if x is None:
             self.out.write(np.full(n, self.bad_output))
             return
-        ok = self.guard.finite("in", x)
-        if all_finite(x):
-            self.out.write(tdf2_step(self.b, self.a, self.z, x))
+        xs = x.tolist()
+        if all(map(math.isfinite, xs)):
+            self.out.write(np.array(self.bank.step(xs)))
             return
-        y = tdf2_step(self.b, self.a, self.z, x, active=ok)
-        y[~ok] = self.bad_output
-        self.out.write(y)
+        ok = self.guard.finite("in", x)  # reports the first bad entry
+        self.out.write(np.array(self.bank.step(xs, ok.tolist(), fill=self.bad_output)))
 
     def reset(self) -> None:
         """Zero every element's state (as at start)."""
-        self.z = np.zeros_like(self.z)
+        self.bank.reset()

@@ -1,6 +1,8 @@
 """FILTERS::Polynomials: a polynomial of its own order per element."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, component, TaskContext
@@ -26,6 +28,7 @@ class Polynomials(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.c = np.zeros((1, 1))
+        self.rows: list[list[float]] = [[0.0]]
         self.made: list[str] = []
         self.guard = checks.InputGuard(self)
 
@@ -56,6 +59,7 @@ class Polynomials(TaskContext):
             c[i, :self.orders[i] + 1] = checks.sized(self, name, self.orders[i] + 1,
                                                       f"orders[{i}] + 1")
         self.c = c
+        self.rows = c.tolist()  # the coefficients as floats, for update_hook
         return True
 
     def update_hook(self) -> None:
@@ -67,11 +71,18 @@ class Polynomials(TaskContext):
         if x is None:
             self.out.write(np.full(n, np.nan))
             return
-        self.guard.finite("in", x)  # NaN propagates through the polynomial by itself
-        y = self.c[:, -1].copy()
-        for k in range(self.c.shape[1] - 2, -1, -1):  # Horner
-            y = y * x + self.c[:, k]
-        self.out.write(y)
+        xs = x.tolist()
+        if not all(map(math.isfinite, xs)):
+            self.guard.finite("in", x)  # NaN propagates through the polynomial by itself
+        # Horner on floats, over every column of c (the zero padding of a lower order
+        # included, as numpy did it on the whole array): the same operations, its bits
+        ys = []
+        for row, xi in zip(self.rows, xs):
+            y = row[-1]
+            for k in range(len(row) - 2, -1, -1):
+                y = y * xi + row[k]
+            ys.append(y)
+        self.out.write(np.array(ys))
 
     def cleanup_hook(self) -> None:
         for name in self.made:

@@ -5,12 +5,13 @@ Not a component: the family ``__init__`` does not need to import it.
 from __future__ import annotations
 
 import logging
+import math
 from typing import Any
 
 import numpy as np
 
 from deployer.core import InputPort, OutputPort, TaskContext
-from deployer.core.types import all_finite, lookup_type
+from deployer.core.types import lookup_type
 
 
 def checked_vector(comp: TaskContext, port: str, sample: Any, size: int) -> np.ndarray | None:
@@ -27,7 +28,7 @@ def checked_vector(comp: TaskContext, port: str, sample: Any, size: int) -> np.n
         comp.report_once(f"{port}:size", f"port {port} received {x.size} values, expected "
                          f"{size}: sample skipped", logging.ERROR)
         return None
-    if not all_finite(x):
+    if not all(map(math.isfinite, x.tolist())):  # all_finite, knowing x is 1-D float
         comp.report_once(f"{port}:nan", f"port {port} received a non-finite value {x.tolist()}: "
                          "sample skipped", logging.ERROR)
         return None

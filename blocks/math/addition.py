@@ -53,15 +53,18 @@ class Addition(TaskContext):
         first = checked_vector(self, "in1_ev", first, self.vectorsize)
         if first is None:
             return
-        total = first.copy()
+        total = None  # first + held[1] + ... in that order, a fresh array
         for i, port in enumerate(self.inputs[1:], start=1):
             status, x = port.read()
             if status != NoData:
                 x = checked_vector(self, port.name, x, self.vectorsize)
                 if x is not None:
                     self.held[i] = x
-            total += self.held[i]
-        self.out.write(total)
+            if total is None:
+                total = first + self.held[i]  # the sum allocates: no copy of first needed
+            else:
+                total += self.held[i]
+        self.out.write(first.copy() if total is None else total)
 
     def cleanup_hook(self) -> None:
         self.dynamic.clear()

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 import logging
+import operator
 
 import numpy as np
 
@@ -28,6 +29,7 @@ class MatrixTransform(TaskContext):
         super().__init__(name)
         self.dynamic = DynamicInterface(self)
         self.matrix = np.zeros((0, 0))
+        self._dot = None
 
     def configure_hook(self) -> bool:
         self.require(self.Nrows >= 1, f"{self.name}: property Nrows must be at least 1, got {self.Nrows}")
@@ -58,10 +60,16 @@ class MatrixTransform(TaskContext):
 
     def _use(self, rows: list[np.ndarray]) -> None:
         self.matrix = np.vstack(rows)
+        # With more than one row and column, ndarray.dot makes the same BLAS call as @
+        # (cblas_dgemv, row-major no-trans there, column-major trans here: one call in
+        # the library), so the same bits, at half the call overhead (the bus plants use it
+        # likewise). A row or column vector takes other paths in dot (ddot, a scalar
+        # product): those shapes keep @.
+        self._dot = self.matrix.dot if min(self.matrix.shape) > 1 else None
         # a property write stores a new array, so identity tells whether a row changed
-        self._row_ids = [id(r) for r in rows]
-        self._row_refs = rows
+        self._row_refs = tuple(rows)
         self._row_names = [f"function{i}" for i in range(1, len(rows) + 1)]
+        self._row_getter = operator.attrgetter(*self._row_names)  # all rows in one call
 
     def update_hook(self) -> None:
         status, x = self.in_.read()
@@ -70,15 +78,21 @@ class MatrixTransform(TaskContext):
         x = checked_vector(self, "in", x, self.Ncolumns)
         if x is None:
             return
-        names = self._row_names
-        rows = [getattr(self, n) for n in names] if len(names) == self.Nrows else self._rows()
-        if [id(r) for r in rows] != self._row_ids:  # a script changed a row while running
+        if len(self._row_names) == self.Nrows:
+            rows = self._row_getter(self)
+            rows = rows if len(self._row_names) > 1 else (rows,)  # attrgetter of one name: the row
+        else:
+            rows = self._rows()
+        if len(rows) != len(self._row_refs) or not all(map(operator.is_, rows, self._row_refs)):
+            # a script changed a row while running
             bad = self._bad_row(rows)
             if bad:
                 self.report_once("rows", bad + ": keeping the previous matrix", logging.ERROR)
             else:
                 self._use(rows)
-        self.out.write(self.matrix @ x)
+        # x contiguous: the same gemv arguments both ways (a strided x may make @ skip BLAS)
+        self.out.write(self._dot(x) if self._dot is not None and x.flags.c_contiguous
+                       else self.matrix @ x)
 
     def cleanup_hook(self) -> None:
         self.dynamic.clear()

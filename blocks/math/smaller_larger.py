@@ -33,6 +33,7 @@ class SmallerLarger(TaskContext):
         self.inputs: list = []
         self.outputs: list = []
         self.total = 0
+        self.spans: list[tuple[int, int]] = []
 
     def configure_hook(self) -> bool:
         n, sizes = self.numberofinports, list(self.input_sizes)
@@ -53,6 +54,7 @@ class SmallerLarger(TaskContext):
                             for k in range(1, self.total + 1)]
         self.dynamic.end()
         self.offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        self.spans = list(zip(self.offsets[:-1].tolist(), self.offsets[1:].tolist()))  # (lo, hi) per input
         return True
 
     def start_hook(self) -> bool:
@@ -69,20 +71,25 @@ class SmallerLarger(TaskContext):
             self.report_once("bounds", f"bound_values/smaller no longer have {self.total} entries: "
                              "samples skipped", logging.ERROR)
             return
-        for i, port in enumerate(self.inputs):
+        # plain floats and ints: the same comparisons without numpy scalars
+        bounds = _plain(self.bound_values)
+        smaller, ros = self.smaller, self.direct_to_ROS
+        for port, (lo, hi) in zip(self.inputs, self.spans):
             status, x = port.read()
             if status != NewData:
                 continue
-            lo, hi = self.offsets[i], self.offsets[i + 1]
             x = checked_vector(self, port.name, x, hi - lo)
             if x is None:
                 continue
-            xs = x.tolist()  # plain floats: the same comparisons without numpy scalars
-            for k in range(lo, hi):
-                bound = self.bound_values[k]
-                result = bool(xs[k - lo] < bound) if self.smaller[k] == 1 else bool(xs[k - lo] > bound)
-                self.outputs[k].write(Bool(result) if self.direct_to_ROS else result)
+            for k, xk in enumerate(x.tolist(), start=lo):
+                result = bool(xk < bounds[k]) if smaller[k] == 1 else bool(xk > bounds[k])
+                self.outputs[k].write(Bool(result) if ros else result)
 
     def cleanup_hook(self) -> None:
         self.dynamic.clear()
         self.inputs, self.outputs = [], []
+
+
+def _plain(values: object) -> list:
+    """An array property's entries as Python floats (a list as it is)."""
+    return values.tolist() if isinstance(values, np.ndarray) else list(values)

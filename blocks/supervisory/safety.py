@@ -8,7 +8,6 @@ from typing import Any
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
-from deployer.core.types import all_finite
 
 log = logging.getLogger("deployer")
 
@@ -152,14 +151,16 @@ class Safety(TaskContext):
 
     def _vector(self, x: Any, size: int, port: str, prop: str) -> np.ndarray | None:
         try:
-            v = np.asarray(x, dtype=float).ravel()
+            v = np.asarray(x, dtype=float)
         except (TypeError, ValueError):
             self._trip(f"{port} delivered {type(x).__name__}, not {size} numbers")
             return None
+        if v.ndim != 1:  # a vector already is its ravel (same values; ravel costs a view)
+            v = v.ravel()
         if v.size != size:
             self._trip(f"{port} delivered {v.size} values, {prop} is {size}")
             return None
-        if not all_finite(v):
+        if not all(map(math.isfinite, v.tolist())):  # all_finite, knowing v is 1-D float
             self._trip(f"{port} delivered non-finite values {list(v)}")
             return None
         return v
@@ -170,27 +171,36 @@ class Safety(TaskContext):
             return
         limits = self.maxJointErrors
         if isinstance(limits, np.ndarray) and limits.shape == e.shape == self._counts.shape:
-            # on floats: numpy costs microseconds a call on three entries
-            self._counts = np.array([c + 1 if abs(v) > m else 0 for v, m, c in
-                                     zip(e.tolist(), limits.tolist(), self._counts.tolist())], dtype=int)
+            # on floats: numpy costs microseconds a call on three entries; the array is
+            # only rebuilt when a count changes
+            old = self._counts.tolist()
+            counts = [c + 1 if abs(v) > m else 0 for v, m, c in zip(e.tolist(), limits.tolist(), old)]
+            if counts != old:
+                self._counts = np.array(counts, dtype=int)
         else:
             self._counts = np.where(np.abs(e) > limits, self._counts + 1, 0)
-        for i in np.flatnonzero(self._counts > MAX_CONSECUTIVE_ERRORS):
-            self._trip(f"joint error {i + 1} is {e[i]:g}, above {self.maxJointErrors[i]:g} for "
-                       f"{self._counts[i]} consecutive samples")
+            counts = self._counts.ravel().tolist()
+        for i, c in enumerate(counts):
+            if c > MAX_CONSECUTIVE_ERRORS:
+                self._trip(f"joint error {i + 1} is {e[i]:g}, above {self.maxJointErrors[i]:g} for "
+                           f"{self._counts[i]} consecutive samples")
 
     def _check_efforts(self, x: Any, now: float) -> None:
         u = self._vector(x, self.Nm, "controlEffort", "Nm")
         if u is None:
             return
+        # floats instead of numpy scalars (indexing an array costs as much as the test)
+        us = u.tolist()
+        sats = self.motorSaturations
+        sats = sats.tolist() if isinstance(sats, np.ndarray) and sats.ndim == 1 else sats
         for i in range(self.Nm):
-            if abs(u[i]) >= self.motorSaturations[i]:
+            if abs(us[i]) >= sats[i]:
                 t0 = self._sat_since[i]
                 if t0 is None:
                     t0 = self._sat_since[i] = now
                 if now - t0 >= self.maxConSatTime - 1e-9:
-                    self._trip(f"control effort {i + 1} is {u[i]:g}, saturated (>= "
-                               f"{self.motorSaturations[i]:g}) for {now - t0:g} s")
+                    self._trip(f"control effort {i + 1} is {us[i]:g}, saturated (>= "
+                               f"{sats[i]:g}) for {now - t0:g} s")
             else:
                 self._sat_since[i] = None
 

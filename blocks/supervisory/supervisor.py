@@ -385,6 +385,9 @@ class Supervisor(TaskContext):
             failed = False
             always = [n for n in self.always_on if n not in wanted and n not in self._always_failed]
             for name in list(wanted) + (always if active else []):
+                peer = self._find(name)
+                if peer is not None and peer.state in _RUNNING:
+                    continue  # the usual case, every tick: nothing to do (_ensure_running's "")
                 problem = self._ensure_running(name)
                 if problem:
                     for part in wanted.get(name, []):

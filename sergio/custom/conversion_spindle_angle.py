@@ -5,6 +5,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import JointState
+from deployer.core.types import all_finite
 
 from . import torso_kinematics as tk
 
@@ -75,27 +76,30 @@ class ConversionSpindleAngle(TaskContext):
             self.report_once("size", f"input 'in' has {x.size} elements, expected "
                              f"{self.in_size}; holding the last output")
             return
-        if not np.all(np.isfinite(x)):
+        if not all_finite(x):
             self.report_once("nan", f"input 'in' is not finite ({x.tolist()}); "
                              "holding the last output")
             return
+        # the maths on floats (tk.scalar_*): the numpy versions' bits, without a numpy
+        # call per scalar
+        v = x.tolist()
         if self.spindle_to_angle:
-            l1, l2 = x
+            l1, l2 = v
             if not (tk.L1_MIN <= l1 <= tk.L1_MAX and tk.L2_MIN <= l2 <= tk.L2_MAX):
                 self.report_once("range", f"spindle lengths {x.tolist()} m outside the "
                                  f"geometry [{tk.L1_MIN:.4f}, {tk.L1_MAX:.4f}] x "
                                  f"[{tk.L2_MIN:.4f}, {tk.L2_MAX:.4f}]; angles saturate")
-            q0, q1, q2 = (float(v) for v in tk.joint_angles(l1, l2))
+            q0, q1, q2 = tk.scalar_joint_angles(l1, l2)
             self.out.write(np.array([q0, q1, q2]))
         else:
-            q0, q2 = (float(v) for v in tk.clamp_angles(x[0], x[2]))
-            if q0 != x[0] or q2 != x[2]:
+            q0, q2 = tk.scalar_clamp_angles(v[0], v[2])
+            if q0 != v[0] or q2 != v[2]:
                 self.report_once("clamp", f"joint reference q0={x[0]:.6g}, q2={x[2]:.6g} "
                                  f"rad clamped to [{tk.Q0_MIN}, {tk.Q0_MAX}] and "
                                  f"[{tk.Q2_MIN}, {tk.Q2_MAX}]")
-            l1, l2 = tk.spindle_lengths(q0, q2)
-            q1 = float(tk.knee_angle(q0))
-            self.out.write(np.array([float(l1), float(l2)]))
+            l1, l2 = tk.scalar_spindle_lengths(q0, q2)
+            self.out.write(np.array([l1, l2]))
+            q1 = tk.scalar_knee_angle(q0) if self.out_joints is not None else 0.0  # out_joints only
         if self.out_joints is not None:
             self.out_joints.write(JointState(name=list(self.JointNames), position=np.array([q0, q1, q2]),
                                              stamp=self.time()))

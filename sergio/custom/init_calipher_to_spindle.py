@@ -5,6 +5,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import Bool
+from deployer.core.types import all_finite
 
 from . import torso_kinematics as tk
 
@@ -48,13 +49,14 @@ class InitCalipherToSpindle(TaskContext):
     def spindle_from_callipers(self, values: np.ndarray) -> np.ndarray | None:
         """Spindle lengths [l1, l2] from the board's readings, or None (logged) if invalid."""
         values = np.asarray(values, dtype=float)
-        if values.shape != (2,) or not np.all(np.isfinite(values)):
+        if values.shape != (2,) or not all_finite(values):
             self.report_once("msg", f"in_calipher carries {values.tolist()}, expected 2 "
                              "finite readings; encoders not initialised from it")
             return None
-        x_leg, x_trunk = tk.gas_springs_from_callipers(values, self.offset_caliphers)
-        q0 = float(tk.ankle_from_gas_spring(x_leg))
-        q2 = float(tk.hip_from_gas_spring(x_trunk))
+        # on floats (tk.scalar_*): the numpy versions' bits without a numpy call per scalar
+        x_leg, x_trunk = tk.gas_springs_from_callipers(values.tolist(), self.offset_caliphers)
+        q0 = tk.scalar_ankle_from_gas_spring(x_leg)
+        q2 = tk.scalar_hip_from_gas_spring(x_trunk)
         # An impossible length is a broken or slipped calliper: initialising the encoders
         # from it would put the controller's idea of the torso somewhere else.
         if not (tk.Q0_MIN <= q0 <= tk.Q0_MAX and tk.Q2_MIN <= q2 <= tk.Q2_MAX):
@@ -62,15 +64,15 @@ class InitCalipherToSpindle(TaskContext):
                              f"springs (leg {x_leg:.5f}, trunk {x_trunk:.5f}) m, q0={q0:.4g}, "
                              f"q2={q2:.4g} rad: outside the mechanism; encoders not initialised")
             return None
-        l1, l2 = tk.spindle_lengths(q0, q2)
-        return np.array([float(l1), float(l2)])
+        l1, l2 = tk.scalar_spindle_lengths(q0, q2)
+        return np.array([l1, l2])
 
     def update_hook(self) -> None:
         status, msg = self.in_calipher.read()
         if status == NewData:
             values = getattr(msg, "values", None)
             # All-zero readings are what the bus delivers before the board reports: wait.
-            if values is not None and len(values) == 2 and not np.any(np.asarray(values, dtype=float)):
+            if values is not None and len(values) == 2 and _all_zero(values):
                 pass
             else:
                 lengths = self.spindle_from_callipers(values if values is not None else [])
@@ -80,3 +82,10 @@ class InitCalipherToSpindle(TaskContext):
                         self.out_reset.write(lengths.copy())
                         self.reset_sent = True
         self.out_safe.write(Bool(self.reset_sent))
+
+
+def _all_zero(values: object) -> bool:
+    """``not np.any(np.asarray(values, dtype=float))``, on floats for a vector (NaN is
+    nonzero either way)."""
+    a = np.asarray(values, dtype=float)
+    return not any(a.tolist()) if a.ndim == 1 else not np.any(a)

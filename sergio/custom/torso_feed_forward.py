@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
+from deployer.core.types import all_finite
 
 from . import torso_kinematics as tk
 
@@ -22,13 +23,20 @@ FORCE_TO_VOLT = 0.00025156
 def trunk_force(l1: float, l2: float, v2: float, mass_arms: float) -> float:
     """Lead-screw force (N) that holds the trunk at spindle lengths (l1, l2) moving at v2;
     NaN when l2 is outside the trunk screw's geometry."""
-    q0, q1, q2 = tk.joint_angles(l1, l2)
-    sin_th = math.sin(float(tk.trunk_screw_angle(l2)))
+    # on floats (tk.scalar_*, _sign): numpy's bits without a numpy call per scalar
+    l1, l2, v2 = float(l1), float(l2), float(v2)
+    q0, q1, q2 = tk.scalar_joint_angles(l1, l2)
+    sin_th = math.sin(tk.scalar_trunk_screw_angle(l2))
     if not sin_th > 1e-9:  # NaN outside the geometry; 0 with the screw along the trunk
         return math.nan
     gravity = (TRUNK_MASS_TERM + ARMS_MASS_FACTOR * mass_arms) * GRAVITY_TO_FORCE \
         * math.cos(q2 + q0 - q1) / sin_th
-    return gravity + FORCE_OFFSET + COULOMB_FORCE * float(np.sign(v2))
+    return gravity + FORCE_OFFSET + COULOMB_FORCE * _sign(v2)
+
+
+def _sign(v: float) -> float:
+    """``float(np.sign(v))``: 1.0, -1.0, 0.0 for either zero, NaN for NaN."""
+    return 1.0 if v > 0.0 else -1.0 if v < 0.0 else 0.0 if v == 0.0 else v
 
 
 @component("SERGIOCUSTOM::TorsoFeedForward")
@@ -65,19 +73,20 @@ class TorsoFeedForward(TaskContext):
         vstatus, vel = self.vel_in.read()
         if vstatus != NoData:
             vel = np.asarray(vel, dtype=float)
-            if vel.shape == (2,) and np.all(np.isfinite(vel)):
+            if vel.shape == (2,) and all_finite(vel):
                 v2 = float(vel[1])
             else:
                 self.report_once("vel", f"vel_in {vel.tolist()} is not 2 finite values; "
                                  "friction compensation uses v = 0")
         # Bad references give no feedforward rather than a wild one: the feedback loop
         # (and its safety) still holds the torso.
-        if ref.shape != (2,) or not np.all(np.isfinite(ref)):
+        if ref.shape != (2,) or not all_finite(ref):
             self.report_once("ref", f"ref_in {ref.tolist()} is not 2 finite spindle "
                              "lengths; writing zero feedforward")
             self.ffw_out.write(np.zeros(2))
             return
-        force = trunk_force(float(ref[0]), float(ref[1]), v2, self.mass_arms)
+        l1, l2 = ref.tolist()
+        force = trunk_force(l1, l2, v2, self.mass_arms)
         if not math.isfinite(force):
             self.report_once("geom", f"trunk spindle reference {ref[1]:.6g} m is outside "
                              "the lead screw's geometry; writing zero feedforward")

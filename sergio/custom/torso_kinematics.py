@@ -11,6 +11,8 @@ arrays and returns the same shape.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 FloatOrArray = float | np.ndarray
@@ -155,8 +157,14 @@ def calliper_values(q0: float, q2: float, offsets: tuple[float, float] | np.ndar
 def gas_springs_from_callipers(values: np.ndarray, offsets: np.ndarray) -> tuple[float, float]:
     """(leg, trunk) gas-spring lengths from the board's two calliper values [trunk, leg]:
     wrap undone, then ``offsets[i]`` added to ``values[i]``."""
-    x = [float(unwrap_calliper(float(values[i]))) + float(offsets[i]) for i in (0, 1)]
+    # unwrap_calliper on floats (a numpy call per scalar costs a microsecond)
+    x = [_unwrapped(float(values[i])) + float(offsets[i]) for i in (0, 1)]
     return x[1], x[0]
+
+
+def _unwrapped(reading: float) -> float:
+    """``unwrap_calliper`` of one float."""
+    return reading + CALLIPER_WRAP if reading < CALLIPER_WRAPPED_BELOW else reading
 
 
 def trunk_screw_angle(l2: FloatOrArray) -> FloatOrArray:
@@ -165,3 +173,73 @@ def trunk_screw_angle(l2: FloatOrArray) -> FloatOrArray:
     with np.errstate(divide="ignore", invalid="ignore"):
         arg = (np.square(l2) - TH_A) / (2.0 * D_LS2 * np.asarray(l2, dtype=float))
     return np.where(np.abs(arg) <= 1.0, np.arccos(np.clip(arg, -1.0, 1.0)), np.nan)
+
+
+# -- the same relations on one float ------------------------------------------------------
+# The components convert one sample per tick, and numpy costs about a microsecond a call
+# on a scalar (np.clip several): these use ``math`` with the same operations in the same
+# order, so the same bits (numpy's cos, arccos and sqrt equal math's on the machines this
+# was checked on; tests/sergio/custom/test_torso_kinematics.py compares them). They take
+# and return Python floats; NaN propagates as in the numpy versions.
+
+def _clip(x: float, lo: float, hi: float) -> float:
+    """``np.clip`` of one float (lo < hi, neither zero): NaN stays NaN."""
+    return lo if x < lo else hi if x > hi else x
+
+
+def _cos(x: float) -> float:
+    """``np.cos`` of one float: NaN for +-inf, where ``math.cos`` raises."""
+    try:
+        return math.cos(x)
+    except ValueError:
+        return math.nan
+
+
+def _acos_or_nan(arg: float) -> float:
+    """``np.where(np.abs(arg) <= 1, np.arccos(np.clip(arg, -1, 1)), np.nan)`` of one float."""
+    return math.acos(arg) if abs(arg) <= 1.0 else math.nan
+
+
+def scalar_clamp_angles(q0: float, q2: float) -> tuple[float, float]:
+    """``clamp_angles`` of floats."""
+    return _clip(q0, Q0_MIN, Q0_MAX), _clip(q2, Q2_MIN, Q2_MAX)
+
+
+def scalar_spindle_lengths(q0: float, q2: float) -> tuple[float, float]:
+    """``spindle_lengths`` of floats (the square roots' arguments stay above 0.03)."""
+    q0, q2 = _clip(q0, Q0_MIN, Q0_MAX), _clip(q2, Q2_MIN, Q2_MAX)
+    return math.sqrt(C1 + C2 * math.cos(q0 + C3)), math.sqrt(C4 + C5 * math.cos(q2 - C6))
+
+
+def scalar_knee_angle(q0: float) -> float:
+    """``knee_angle`` of a float (x1_sq stays above 0.06)."""
+    x1_sq = C7 - C8 * _cos(q0 + C9)
+    x1 = math.sqrt(x1_sq)
+    x2 = math.acos(_clip((C10 - x1_sq) / (C11 * x1), -1.0, 1.0))
+    x3 = math.acos(_clip((C12 - x1_sq) / (C13 * x1), -1.0, 1.0))
+    return C14 - x2 - x3
+
+
+def scalar_joint_angles(l1: float, l2: float) -> tuple[float, float, float]:
+    """``joint_angles`` of floats."""
+    q0 = math.acos(_clip((l1 * l1 - C1) / C2, -1.0, 1.0)) - C3
+    q2 = math.acos(_clip((l2 * l2 - C4) / C5, -1.0, 1.0)) + C6
+    return q0, scalar_knee_angle(q0), q2
+
+
+def scalar_ankle_from_gas_spring(x: float) -> float:
+    """``ankle_from_gas_spring`` of a float."""
+    return _acos_or_nan((x * x - GS1_A) / GS1_B) - C9
+
+
+def scalar_hip_from_gas_spring(x: float) -> float:
+    """``hip_from_gas_spring`` of a float."""
+    return _acos_or_nan((x * x - GS2_A) / GS2_B) + GS2_OFFSET
+
+
+def scalar_trunk_screw_angle(l2: float) -> float:
+    """``trunk_screw_angle`` of a float (NaN at l2 = 0, where numpy divides by zero)."""
+    den = 2.0 * D_LS2 * l2
+    if den == 0.0:
+        return math.nan
+    return _acos_or_nan((l2 * l2 - TH_A) / den)

@@ -128,3 +128,43 @@ def test_pid_parts():
         assert abs(discrete_at(d.b[0], d.a[0], f) - want) < 1e-9 * abs(want)
     # the derivative part equals the continuous one at its pole
     assert abs(discrete_at(bd, ad, fd) - continuous_at([kd, 0.0], [1 / wd, 1.0], fd)) < 1e-12
+
+
+def _same_bits(x: np.ndarray, y: np.ndarray) -> bool:
+    """Equal bits, NaN in the same places (whatever their payload)."""
+    nan = np.isnan(x)
+    return bool((nan == np.isnan(y)).all()) and x[~nan].tobytes() == y[~nan].tobytes()
+
+
+@pytest.mark.parametrize("order", [0, 1, 2, 3])
+def test_float_bank_has_the_bits_of_the_numpy_step(order):
+    """Tdf2Bank (what the components run) against tdf2_step's numpy path, masked and not,
+    bit for bit, inputs with signed zeros, huge values and non-finite entries included."""
+    rng = np.random.default_rng(10 + order)
+    n, steps = 4, 300
+    a = np.array([np.poly(rng.uniform(-0.9, 0.9, order)) for _ in range(n)]).reshape(n, order + 1)
+    b = rng.normal(size=(n, order + 1))
+    x = rng.normal(size=(steps, n))
+    x[rng.random(x.shape) < 0.05] = -0.0
+    x[rng.random(x.shape) < 0.02] = 1e300
+    x[rng.random(x.shape) < 0.02] = np.nan
+    x[rng.random(x.shape) < 0.02] = -np.inf
+    masks = rng.random(x.shape) < 0.8
+    z = np.zeros((n, order))
+    bank = dz.Tdf2Bank(b, a)
+    with np.errstate(all="ignore"):
+        for k in range(steps):
+            want = dz.tdf2_step(b, a, z, x[k], active=masks[k] if k % 2 else np.ones(n, bool))
+            got = np.array(bank.step(x[k].tolist(), masks[k].tolist() if k % 2 else None))
+            assert _same_bits(got, want) and _same_bits(bank.state(), z)
+    bank.reset()
+    assert not bank.state().any() and bank.state().shape == (n, order)
+
+
+def test_float_bank_fill_and_the_unmasked_float_path():
+    b, a = dz.tustin(dz.low_pass_2([50.0, 80.0], [0.7, 0.5]), TS)[:2]
+    bank = dz.Tdf2Bank(b, a)
+    z = np.zeros((2, 2))
+    for xk in np.random.default_rng(4).normal(size=(40, 2)):
+        assert np.array(bank.step(xk.tolist())).tobytes() == dz.tdf2_step(b, a, z, xk).tobytes()
+    assert bank.step([1.0, 2.0], [True, False], fill=0.0)[1] == 0.0

@@ -58,3 +58,38 @@ def test_cleanup_removes_the_row_properties():
     comp.Nrows = 1
     assert comp.configure()
     assert set(p for p in comp.properties if p.startswith("function")) == {"function1"}
+
+
+SPECIALS = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 1e-310, -1e-310, 1e300, -1e300])
+
+
+def test_dot_gives_the_bits_of_matmul_on_the_shapes_it_is_used_for():
+    """The component computes M.dot(x) for matrices of more than one row and column: the
+    same BLAS gemv call as M @ x. Checked here, special values included."""
+    rng = np.random.default_rng(3)
+    with np.errstate(all="ignore"):
+        for shape in [(3, 4), (4, 3), (2, 4), (4, 4), (2, 2), (6, 5)]:
+            for k in range(3000):
+                m = rng.normal(size=shape) * rng.choice([1e-3, 1.0, 1e3])
+                x = rng.normal(size=shape[1])
+                if k % 2:
+                    m.flat[rng.integers(m.size, size=2)] = rng.choice(SPECIALS, 2)
+                if k % 5 == 0:
+                    m[:] = rng.choice([0.0, -0.0, 1.0, -1.0], size=shape)
+                    x[:] = rng.choice([0.0, -0.0, 1.0, -1.0], size=shape[1])
+                assert m.dot(x).tobytes() == (m @ x).tobytes(), (m, x)
+
+
+def test_output_has_the_bits_of_matmul_for_every_shape_and_layout():
+    rng = np.random.default_rng(4)
+    for nr, nc in [(1, 3), (3, 1), (1, 1), (3, 4), (2, 4)]:
+        m = rng.normal(size=(nr, nc))
+        m.flat[0] = -0.0
+        h = Harness(MatrixTransform, {"Nrows": nr, "Ncolumns": nc}, post=rows(m))
+        for k in range(20):
+            x = rng.normal(size=2 * nc)[::2] if k % 2 else rng.normal(size=nc)  # strided or not
+            if k % 3 == 0:
+                x = np.where(rng.random(nc) < 0.5, -0.0, x)
+            h.feed("in", x)
+            h.step()
+            assert h.output("out").tobytes() == (h.comp.matrix @ x).tobytes()

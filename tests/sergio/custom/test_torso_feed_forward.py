@@ -4,10 +4,13 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from deployer.core import State
 from harness import Harness
-from sergio.custom.torso_feed_forward import TorsoFeedForward
+from sergio.custom import torso_kinematics as tk
+from sergio.custom.torso_feed_forward import TorsoFeedForward, _sign, trunk_force
 
 REF = np.array([0.33, 0.41])
 
@@ -83,3 +86,32 @@ def test_negative_mass_and_missing_reference_refuse_start():
     h.comp.ref_in.disconnect()
     assert not h.comp.start()
     assert "ref_in" in h.comp.last_error
+
+
+def _numpy_trunk_force(l1, l2, v2, mass_arms):
+    """trunk_force as it was written on numpy scalars, the reference for the float version."""
+    from sergio.custom import torso_feed_forward as ff
+    q0, q1, q2 = tk.joint_angles(l1, l2)
+    sin_th = math.sin(float(tk.trunk_screw_angle(l2)))
+    if not sin_th > 1e-9:
+        return math.nan
+    gravity = (ff.TRUNK_MASS_TERM + ff.ARMS_MASS_FACTOR * mass_arms) * ff.GRAVITY_TO_FORCE \
+        * math.cos(q2 + q0 - q1) / sin_th
+    return gravity + ff.FORCE_OFFSET + ff.COULOMB_FORCE * float(np.sign(v2))
+
+
+@given(l1=st.floats(0.2, 0.5), l2=st.one_of(st.floats(0.3, 0.5), st.floats(allow_nan=True)),
+       v2=st.one_of(st.sampled_from([0.0, -0.0, 1e-300, -1e-300]), st.floats(-1.0, 1.0)),
+       m=st.floats(0.0, 20.0))
+@settings(max_examples=300, deadline=None)
+def test_trunk_force_on_floats_has_the_numpy_bits(l1, l2, v2, m):
+    with np.errstate(all="ignore"):
+        want = _numpy_trunk_force(l1, l2, v2, m)
+    got = trunk_force(l1, l2, v2, m)
+    assert (math.isnan(got) and math.isnan(want)) or np.float64(got).tobytes() == np.float64(want).tobytes()
+
+
+def test_sign_is_numpys():
+    for v in (0.0, -0.0, 2.0, -2.0, 1e-320, -1e-320, math.inf, -math.inf):
+        assert np.float64(_sign(v)).tobytes() == np.float64(np.sign(v)).tobytes()
+    assert math.isnan(_sign(math.nan))

@@ -92,3 +92,48 @@ def test_calliper_wrap_and_swap():
     # values come [trunk, leg], each with its own offset
     x_leg, x_trunk = tk.gas_springs_from_callipers(np.array([0.6, 0.02]), np.array([-0.2, -0.3]))
     assert x_leg == pytest.approx(0.02 + 0.65536 - 0.3) and x_trunk == pytest.approx(0.6 - 0.2)
+
+
+# -- the float versions give the numpy versions' bits -------------------------------------
+def _same(a, b) -> bool:
+    """Equal bits, or both NaN (the components never pass a NaN on)."""
+    a, b = float(a), float(b)
+    return (math.isnan(a) and math.isnan(b)) or np.float64(a).tobytes() == np.float64(b).tobytes()
+
+
+EDGES = [0.0, -0.0, 1e-320, -1e-320, 1e-9, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5, 1.0, -1.0, 3.0, 1e200,
+         -1e200, math.inf, -math.inf, math.nan, tk.Q0_MIN, tk.Q0_MAX, tk.Q2_MIN, tk.Q2_MAX,
+         tk.L1_MIN, tk.L1_MAX, tk.L2_MIN, tk.L2_MAX]
+SCALARS = [
+    (lambda x: tk.scalar_clamp_angles(x, x), lambda x: tk.clamp_angles(x, x)),
+    (lambda x: tk.scalar_spindle_lengths(x, x), lambda x: tk.spindle_lengths(x, x)),
+    (lambda x: tk.scalar_joint_angles(x, x), lambda x: tk.joint_angles(x, x)),
+    (lambda x: (tk.scalar_knee_angle(x),), lambda x: (tk.knee_angle(x),)),
+    (lambda x: (tk.scalar_ankle_from_gas_spring(x),), lambda x: (tk.ankle_from_gas_spring(x),)),
+    (lambda x: (tk.scalar_hip_from_gas_spring(x),), lambda x: (tk.hip_from_gas_spring(x),)),
+    (lambda x: (tk.scalar_trunk_screw_angle(x),), lambda x: (tk.trunk_screw_angle(x),)),
+]
+
+
+def _check_scalars(xs) -> None:
+    with np.errstate(all="ignore"):
+        for fast, ref in SCALARS:
+            for x in xs:
+                got, want = fast(float(x)), ref(float(x))
+                assert all(_same(g, w) for g, w in zip(got, want, strict=True)), (x, got, want)
+
+
+def test_float_versions_equal_numpy_at_the_edges():
+    _check_scalars(EDGES)
+
+
+def test_float_versions_equal_numpy_over_the_ranges():
+    rng = np.random.default_rng(5)
+    _check_scalars(np.concatenate([rng.uniform(-1.0, 4.0, 3000), rng.uniform(0.2, 0.5, 3000),
+                                   rng.normal(0.0, 100.0, 500)]))
+
+
+@given(x=st.floats(allow_nan=True, allow_infinity=True))
+@settings(max_examples=300, deadline=None)
+def test_float_versions_equal_numpy_on_any_float(x):
+    _check_scalars([x])
