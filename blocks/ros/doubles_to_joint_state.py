@@ -5,6 +5,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import JointState
+from deployer.core.types import all_finite
 
 
 @component("ROS::DoublesToJointState")
@@ -36,7 +37,7 @@ class DoublesToJointState(TaskContext):
             return
         x = np.asarray(x, dtype=float).ravel()
         n = len(self.JointNames)
-        if x.size != n or not np.all(np.isfinite(x)):
+        if x.size != n or not all_finite(x):
             self.report_once("in", f"input 'in' {x.tolist()} is not {n} finite values "
                              f"(JointNames {self.JointNames}); nothing written")
             return

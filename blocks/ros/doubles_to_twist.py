@@ -31,5 +31,6 @@ class DoublesToTwist(TaskContext):
             self.report_once("in", f"input 'in' {x.tolist()} is not 3 finite values; "
                              "nothing written")
             return
-        self.out.write(Twist(linear=Vector3(float(x[0]), float(x[1]), 0.0),
-                             angular=Vector3(0.0, 0.0, float(x[2]))))
+        vx, vy, wz = x.tolist()  # the floats float(x[i]) gives, in one call
+        # positional fields (a keyword costs ~0.1 us each): Twist(linear, angular)
+        self.out.write(Twist(Vector3(vx, vy, 0.0), Vector3(0.0, 0.0, wz)))

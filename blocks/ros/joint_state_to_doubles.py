@@ -4,6 +4,7 @@ from __future__ import annotations
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core.types import all_finite
 
 
 @component("ROS::JointStateToDoubles")
@@ -32,16 +33,28 @@ class JointStateToDoubles(TaskContext):
         status, msg = self.in_.read()
         if status != NewData:
             return
-        for field, port in (("position", self.pos_out), ("velocity", self.vel_out), ("effort", self.eff_out)):
-            values = np.asarray(getattr(msg, field, []), dtype=float).ravel()
-            if values.size == 0:
-                continue
-            if values.size != self.vector_size:
-                self.report_once(f"size:{field}", f"JointState.{field} has {values.size} "
-                                 f"entries, vector_size is {self.vector_size}; not written")
-                continue
-            if not np.all(np.isfinite(values)):
-                self.report_once(f"nan:{field}", f"JointState.{field} {values.tolist()} is "
-                                 "not finite; not written")
-                continue
-            port.write(values.copy())
+        # one statement per port, so the fused schedule inlines the writes
+        values = self._field(msg, "position")
+        if values is not None:
+            self.pos_out.write(values.copy())
+        values = self._field(msg, "velocity")
+        if values is not None:
+            self.vel_out.write(values.copy())
+        values = self._field(msg, "effort")
+        if values is not None:
+            self.eff_out.write(values.copy())
+
+    def _field(self, msg: object, field: str) -> np.ndarray | None:
+        """The field as doubles if it is to be written: not empty, vector_size finite values."""
+        values = np.asarray(getattr(msg, field, []), dtype=float).ravel()
+        if values.size == 0:
+            return None
+        if values.size != self.vector_size:
+            self.report_once(f"size:{field}", f"JointState.{field} has {values.size} "
+                             f"entries, vector_size is {self.vector_size}; not written")
+            return None
+        if not all_finite(values):
+            self.report_once(f"nan:{field}", f"JointState.{field} {values.tolist()} is "
+                             "not finite; not written")
+            return None
+        return values

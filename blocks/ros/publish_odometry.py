@@ -35,9 +35,9 @@ class PublishOdometry(TaskContext):
 
     def _clear(self) -> None:
         self.x = self.y = self.phi = 0.0
-        self._prev: np.ndarray | None = None
+        self._prev: list[float] | None = None  # the last good sample, [x, y, phi]
         self._prev_t = 0.0
-        self._twist = np.zeros(3)
+        self._twist = (0.0, 0.0, 0.0)
 
     def start_hook(self) -> bool:
         self.require(self.pos.connected(), f"{self.name}: input port 'pos' is not connected")
@@ -48,7 +48,7 @@ class PublishOdometry(TaskContext):
         rstatus, r = self.reset.read()
         if rstatus == NewData and r:
             self.x = self.y = self.phi = 0.0
-            self._twist = np.zeros(3)
+            self._twist = (0.0, 0.0, 0.0)
             self._prev = None  # the next sample is the new origin
         status, p = self.pos.read()
         if status != NewData:
@@ -58,9 +58,13 @@ class PublishOdometry(TaskContext):
             # the pose holds; the next good sample continues from the last good one
             self.report_once("pos", f"pos {p.tolist()} is not 3 finite values; ignored")
             return
+        # On floats: numpy's element-wise - and / on 3 entries give the same bits as
+        # Python's float operations, at a microsecond a call.
+        p = p.tolist()
         now = self.time()
         if self._prev is not None:
-            dx, dy, dphi = p - self._prev
+            px, py, pphi = self._prev
+            dx, dy, dphi = p[0] - px, p[1] - py, p[2] - pphi
             mid = self.phi + 0.5 * dphi
             c, s = math.cos(mid), math.sin(mid)
             self.x += c * dx - s * dy
@@ -68,12 +72,14 @@ class PublishOdometry(TaskContext):
             self.phi += dphi
             dt = now - self._prev_t
             if dt > 0:
-                self._twist = np.array([dx, dy, dphi]) / dt
+                self._twist = (dx / dt, dy / dt, dphi / dt)
         self._prev, self._prev_t = p, now
         half = 0.5 * self.phi
+        vx, vy, wz = self._twist
+        # positional fields (a keyword costs ~0.1 us each): Odometry(frame_id,
+        # child_frame_id, stamp, pose, twist), Pose(position, orientation),
+        # Twist(linear, angular), Vector3(x, y, z), Quaternion(x, y, z, w)
         self.odom.write(Odometry(
-            frame_id=self.odom_frame, child_frame_id=self.base_link_frame, stamp=now,
-            pose=Pose(position=Vector3(self.x, self.y, 0.0),
-                      orientation=Quaternion(0.0, 0.0, math.sin(half), math.cos(half))),
-            twist=Twist(linear=Vector3(float(self._twist[0]), float(self._twist[1]), 0.0),
-                        angular=Vector3(0.0, 0.0, float(self._twist[2])))))
+            self.odom_frame, self.base_link_frame, now,
+            Pose(Vector3(self.x, self.y, 0.0), Quaternion(0.0, 0.0, math.sin(half), math.cos(half))),
+            Twist(Vector3(vx, vy, 0.0), Vector3(0.0, 0.0, wz))))

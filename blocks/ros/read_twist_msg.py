@@ -80,29 +80,49 @@ class ReadTwistMsg(TaskContext):
         self.out_acc.write(np.zeros(3))
 
     # -- commands ------------------------------------------------------------------------
-    def _command(self, msg: object) -> np.ndarray | None:
+    def _command(self, msg: object) -> list[float] | np.ndarray | None:
+        """[vx, vy, wz] of a Twist: a list of floats when its fields are floats (numpy
+        costs a microsecond a call on 3 entries), else converted by numpy as ever."""
         try:
-            v = np.array([msg.linear.x, msg.linear.y, msg.angular.z],  # type: ignore[attr-defined]
-                         dtype=float)
+            v = [msg.linear.x, msg.linear.y, msg.angular.z]  # type: ignore[attr-defined]
+            if not (type(v[0]) is float and type(v[1]) is float and type(v[2]) is float):
+                v = np.array(v, dtype=float)
+                if v.shape == (3,):
+                    v = v.tolist()
         except (AttributeError, TypeError, ValueError):
             self.report_once("type", f"cmd_vel sample {msg!r} is not a Twist; ignored")
             return None
-        if not all_finite(v):
-            self.report_once("nan", f"cmd_vel command {v.tolist()} is not finite; ignored")
+        if not (all(map(math.isfinite, v)) if type(v) is list else all_finite(v)):
+            self.report_once("nan", f"cmd_vel command {v if type(v) is list else v.tolist()} is not "
+                             "finite; ignored")
             return None
         return v
 
-    def _accept(self, v: np.ndarray, now: float) -> None:
-        if not self.following and np.abs(v).max() > self.max_start_vel:
+    def _accept(self, v: list[float] | np.ndarray, now: float) -> None:
+        fast = type(v) is list  # else an array of another shape (fields that were sequences)
+        if not self.following and ((max(abs(v[0]), abs(v[1]), abs(v[2])) if fast else np.abs(v).max())
+                                   > self.max_start_vel):
             if not self._refusing:
                 log.warning("%s: refusing to start at cmd_vel %s: above max_start_vel %g; waiting for a "
-                            "smaller command", self.name, v.tolist(), self.max_start_vel)
+                            "smaller command", self.name, v if fast else v.tolist(), self.max_start_vel)
                 self._refusing = True
             return
         self._refusing = False
         self.following = True
         self._last_cmd_t = now
-        self.target = v.clip(-self.max_vel, self.max_vel)
+        m = self.max_vel
+        if fast and type(m) is np.ndarray and m.dtype == np.float64 and m.shape == (3,):
+            # v.clip(-m, m) on floats, as numpy's clip does it: max(v, lo) then min(., hi),
+            # each keeping the bound on a tie and a NaN operand (the same bits, signed
+            # zeros included)
+            target = []
+            for x, hi in zip(v, m.tolist()):
+                lo = -hi
+                x = x if (x != x or x > lo) else lo
+                target.append(x if (x != x or x < hi) else hi)
+            self.target = np.array(target)
+        else:
+            self.target = np.asarray(v).clip(-m, m)
 
     def update_hook(self) -> None:
         now = self.time()

@@ -6,7 +6,6 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, Property, TaskContext, component, operation
-from deployer.core.types import all_finite
 
 
 @component("Signal::Statistics")
@@ -39,7 +38,8 @@ class Statistics(TaskContext):
     def reset(self) -> bool:
         """Forget every accumulated sample."""
         n = self.vector_size
-        self._sumsq, self._sum = np.zeros(n), np.zeros(n)
+        # the sums as lists of floats: numpy costs a microsecond a call on a few entries
+        self._sumsq, self._sum = [0.0] * n, [0.0] * n
         self.count = self.nan_count = 0
         self.norm2, self.rms, self.mean, self.maximum = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
         return True
@@ -49,13 +49,39 @@ class Statistics(TaskContext):
         if status != NewData or self.time() < self.skip_time - 1e-12:
             return
         x = np.asarray(x, dtype=float)
-        if x.shape != (self.vector_size,) or not all_finite(x):
+        xs = x.tolist() if x.shape == (self.vector_size,) else None
+        if xs is None or not all(map(math.isfinite, xs)):  # all_finite(x), on the list
             self.nan_count += 1
             return
         self.count += 1
-        self._sumsq = self._sumsq + x * x
-        self._sum = self._sum + x
-        self.norm2 = np.sqrt(self._sumsq)
-        self.rms = self.norm2 / math.sqrt(self.count)
-        self.mean = self._sum / self.count
-        self.maximum = np.maximum(self.maximum, np.abs(x))
+        m = self.maximum
+        if not (len(xs) == len(self._sumsq) and type(m) is np.ndarray and m.dtype == np.float64
+                and m.shape == (len(xs),)):
+            # a size changed while running: numpy's broadcasting (or its error), as ever
+            sumsq = np.asarray(self._sumsq) + x * x
+            total = np.asarray(self._sum) + x
+            self._sumsq, self._sum = sumsq.tolist(), total.tolist()
+            self.norm2 = np.sqrt(sumsq)
+            self.rms = self.norm2 / math.sqrt(self.count)
+            self.mean = total / self.count
+            self.maximum = np.maximum(self.maximum, np.abs(x))
+            return
+        # element by element in one loop, the same IEEE operations numpy does: s + v*v,
+        # sqrt (math's equals numpy's), / sqrt(count), / count; np.maximum keeps its first
+        # operand when it is larger or NaN, else the second (a tie gives the second)
+        count, sqrt_count = self.count, math.sqrt(self.count)
+        sumsq, total, norm2, rms, mean, maximum = [], [], [], [], [], []
+        for q, t, v, mi in zip(self._sumsq, self._sum, xs, m.tolist()):
+            q += v * v
+            t += v
+            r = math.sqrt(q)
+            a = abs(v)
+            sumsq.append(q)
+            total.append(t)
+            norm2.append(r)
+            rms.append(r / sqrt_count)
+            mean.append(t / count)
+            maximum.append(mi if (mi > a or mi != mi) else a)
+        self._sumsq, self._sum = sumsq, total
+        self.norm2, self.rms, self.mean, self.maximum = (np.array(norm2), np.array(rms), np.array(mean),
+                                                         np.array(maximum))

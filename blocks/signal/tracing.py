@@ -65,6 +65,18 @@ class Tracing(TaskContext):
                 if port is not self.inputs[0]:
                     port.read()
                 samples.append(port_sample(port))
+            # the usual row, 1-D float64 arrays of the declared sizes, as a list of floats:
+            # add_values formats each number as repr(float(v)), the same text for a float
+            # as for the numpy scalar that iterating the concatenated array gives, without
+            # making one numpy scalar per column
+            row: list[float] = []
+            for x, n in zip(samples, self._sizes):
+                if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != (n,):
+                    break
+                row += x.tolist()
+            else:
+                self.log.add_values(self.time(), row)
+                return
             if all(x is not None and len(x) == n for x, n in zip(samples, self._sizes)):
                 self.log.add_values(self.time(), np.concatenate(samples))
                 return

@@ -1,11 +1,12 @@
 """SOEM::AnalogInsGeneric: entries of AnalogMsg inputs picked into vectors of doubles."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import Float32MultiArray
-from deployer.core.types import all_finite
 
 
 @component("SOEM::AnalogInsGeneric")
@@ -32,8 +33,10 @@ class AnalogInsGeneric(TaskContext):
         self._vec_outs: list = []
         self._ros_outs: list = []
         self._latest: list[np.ndarray] = []
+        self._latest_floats: list[list[float]] = []  # the same samples as lists of floats
         self._src = np.zeros(0, dtype=int)
         self._entry = np.zeros(0, dtype=int)
+        self._picks: list[tuple[int, int]] = []  # (_src, _entry) pairs as Python ints
 
     def configure_hook(self) -> bool:
         ins, outs = self.inport_dimensions, self.outport_dimensions
@@ -69,7 +72,9 @@ class AnalogInsGeneric(TaskContext):
                                                   doc=f"the same {d} values as a ROS message"))
         self._src = np.asarray(self.from_which_inport, dtype=int) - 1
         self._entry = np.asarray(self.from_which_entry, dtype=int) - 1
+        self._picks = list(zip(self._src.tolist(), self._entry.tolist()))
         self._latest = [np.zeros(d) for d in ins]
+        self._latest_floats = [[0.0] * d for d in ins]
         return True
 
     def start_hook(self) -> bool:
@@ -94,19 +99,28 @@ class AnalogInsGeneric(TaskContext):
                                  until="configure")
                 continue
             values = values[:dim]
-            if not all_finite(values):
+            floats = values.tolist()
+            if not all(map(math.isfinite, floats)):  # all_finite(values), on the list made anyway
                 bad = ~np.isfinite(values)
                 self.report_once(f"nan{i}", f"{port.name} delivered non-finite values "
                                  f"{list(values)}: holding their last good value",
                                  until="configure")
                 values = np.where(bad, self._latest[i], values)
+                floats = values.tolist()
             self._latest[i] = values
-        picked = np.array([self._latest[p][e] for p, e in zip(self._src, self._entry)])
+            self._latest_floats[i] = floats
+        # picked from the lists: numpy's scalar indexing costs ~0.3 us an element
+        latest = self._latest_floats
+        try:
+            picked = [latest[p][e] for p, e in self._picks]
+        except IndexError:  # inport_dimensions shrank while running: numpy's own error, as before
+            np.array([self._latest[p][e] for p, e in zip(self._src, self._entry)])
+            raise
         start = 0
         for vec, ros, d in zip(self._vec_outs, self._ros_outs, self.outport_dimensions):
-            part = picked[start:start + d]
-            vec.write(part.copy())
-            ros.write(Float32MultiArray(data=part.astype(np.float32)))
+            part = np.array(picked[start:start + d], dtype=float)
+            vec.write(part)
+            ros.write(Float32MultiArray(part.astype(np.float32)))  # the field is data
             start += d
 
     def cleanup_hook(self) -> None:

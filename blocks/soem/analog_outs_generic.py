@@ -1,11 +1,12 @@
 """SOEM::AnalogOutsGeneric: vectors of doubles routed into the used slots of AnalogMsg outputs."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import AnalogMsg
-from deployer.core.types import all_finite
 
 
 @component("SOEM::AnalogOutsGeneric")
@@ -33,7 +34,9 @@ class AnalogOutsGeneric(TaskContext):
         self._inputs: list = []
         self._outputs: list = []
         self._values: list[np.ndarray] = []
+        self._floats: list[list[float]] = []  # the same values as lists of floats
         self._used = np.zeros(0, dtype=int)
+        self._used_list: list[int] = []  # _used as Python ints
 
     def configure_hook(self) -> bool:
         n, m = self.numberofinports, self.numberofoutports
@@ -68,7 +71,9 @@ class AnalogOutsGeneric(TaskContext):
                                          doc=f"AnalogMsg of {s} values for a slave")
                          for k, s in enumerate(self.output_sizes)]
         self._used = np.flatnonzero(np.asarray(self.output_positions) == 1)
+        self._used_list = self._used.tolist()
         self._values = [np.zeros(s) for s in self.input_sizes]
+        self._floats = [[0.0] * s for s in self.input_sizes]
         return True
 
     def start_hook(self) -> bool:
@@ -76,6 +81,7 @@ class AnalogOutsGeneric(TaskContext):
             self.require(port.connected(), f"{self.name}: input {port.name} is not connected "
                          f"(numberofinports is {self.numberofinports})")
         self._values = [np.zeros(s) for s in self.input_sizes]
+        self._floats = [[0.0] * s for s in self.input_sizes]
         return True
 
     def update_hook(self) -> None:
@@ -93,20 +99,39 @@ class AnalogOutsGeneric(TaskContext):
                                  f"input_sizes says {size}: its outputs go to 0",
                                  until="configure")
                 self._values[i] = np.zeros(size)
+                self._floats[i] = [0.0] * size
                 continue
-            if not all_finite(x):
+            floats = x.tolist()
+            if not all(map(math.isfinite, floats)):  # all_finite(x), on the list made anyway
                 bad = ~np.isfinite(x)
                 self.report_once(f"nan{i}", f"in{i + 1} delivered non-finite values "
                                  f"{list(x)}: those outputs go to 0", until="configure")
                 x = np.where(bad, 0.0, x)
+                floats = x.tolist()
             self._values[i] = x
-        self._write(np.concatenate(self._values))
+            self._floats[i] = floats
+        values = [v for floats in self._floats for v in floats]
+        if len(values) == len(self._used_list) and sum(self.output_sizes) > self._used_list[-1]:
+            self._write_floats(values)
+        else:  # sizes changed while running: numpy's broadcasting (or its error) as before
+            self._write(np.concatenate(self._values))
 
     def stop_hook(self) -> None:
         self._write(np.zeros(len(self._used)))
 
     def cleanup_hook(self) -> None:
         self._remove_dynamic_ports()
+
+    def _write_floats(self, inputs: list[float]) -> None:
+        """``_write`` of one float per used slot (all within output_sizes), without numpy's
+        fancy indexing and slicing (microseconds a call on a handful of values)."""
+        slots = [0.0] * sum(self.output_sizes)
+        for j, v in zip(self._used_list, inputs):
+            slots[j] = v
+        start = 0
+        for port, size in zip(self._outputs, self.output_sizes):
+            port.write(AnalogMsg(np.array(slots[start:start + size], dtype=float)))  # the field is values
+            start += size
 
     def _write(self, inputs: np.ndarray) -> None:
         slots = np.zeros(sum(self.output_sizes))

@@ -11,6 +11,9 @@ from deployer.core.errors import DeployerError
 from deployer.core.types import all_finite
 
 MAX_ENCODERS = 10
+#: Counter values below this convert to float exactly (float(value) is what the general
+#: path of _raw_value does, so above it a value may round).
+_EXACT = 2 ** 53
 
 
 @component("SOEM::ReadEncoders")
@@ -84,7 +87,7 @@ class ReadEncoders(TaskContext):
         # the unwrapping and the calibration survive a stop/start; the velocity does not,
         # since the time between the last sample before the stop and the next is arbitrary
         self._t_last = [None] * self.n_encoders
-        self._vel = np.zeros(self.n_encoders)
+        self._vel = [0.0] * self.n_encoders
         return True
 
     def cleanup_hook(self) -> None:
@@ -95,12 +98,14 @@ class ReadEncoders(TaskContext):
         self._reset_state()
 
     def _reset_state(self) -> None:
+        # the per-encoder state in lists of floats: the update works on one element at a
+        # time, and numpy's scalar indexing and arithmetic cost ~0.1-0.3 us an operation
         n = self.n_encoders
         self._raw: list[int | None] = [None] * n
         self._turns = [0] * n
-        self._counts = np.zeros(n)
-        self._base = np.zeros(n)
-        self._vel = np.zeros(n)
+        self._counts = [0.0] * n
+        self._base = [0.0] * n
+        self._vel = [0.0] * n
         self._t_last: list[float | None] = [None] * n
         self._pending: np.ndarray | None = None  # a reset asked for before every encoder reported
 
@@ -108,6 +113,12 @@ class ReadEncoders(TaskContext):
     def update_hook(self) -> None:
         now = self.time()
         half = self.encoderbits / 2.0
+        e2si = self.enc2SI
+        # enc2SI as floats, unless a script made it something else while running (then
+        # numpy's indexing, broadcasting or error, as ever)
+        fast = type(e2si) is np.ndarray and e2si.dtype == np.float64 and e2si.shape == (self.n_encoders,)
+        if fast:
+            e2si = e2si.tolist()
         for i, port in enumerate(self._enc_ports):
             status, msg = port.read()
             if status != NewData:
@@ -118,8 +129,8 @@ class ReadEncoders(TaskContext):
             prev = self._raw[i]
             if prev is None:
                 self._raw[i] = raw
-                self._counts[i] = raw
-                self._base[i] = self._offset(i) - self.enc2SI[i] * raw
+                self._counts[i] = float(raw)
+                self._base[i] = float(self._offset(i) - e2si[i] * raw)
                 self._t_last[i] = now
                 continue
             jump = raw - prev
@@ -130,22 +141,36 @@ class ReadEncoders(TaskContext):
             counts = self._turns[i] * self.encoderbits + raw
             t_last = self._t_last[i]
             if t_last is not None and now > t_last:
-                self._vel[i] = self.enc2SI[i] * (counts - self._counts[i]) / (now - t_last)
+                c = self._counts[i]
+                if not fast:
+                    c = np.float64(c)  # numpy's promotion, with the counts' former element type
+                self._vel[i] = float(e2si[i] * (counts - c) / (now - t_last))
             self._raw[i] = raw
-            self._counts[i] = counts
+            self._counts[i] = float(counts)
             self._t_last[i] = now
-        self._read_resets()
+        # the resets, read here so the fused schedule inlines the reads
+        status, renull = self.in_reNull.read()
+        if status == NewData and renull:
+            self._renull()
+        status, init = self.in_init.read()
+        if status == NewData:
+            self._init(init)
         if not self._all_seen():
             return
         if self._pending is not None:
             self._set_positions(self._pending)
             self._pending = None
-        self.out.write(self.enc2SI * self._counts + self._base)
-        self.vel.write(self._vel.copy())
-        self.out_enc.write(self._counts.copy())
+        if fast:  # enc2SI * counts + base element by element: the same two roundings
+            self.out.write(np.array([e * c + b for e, c, b in zip(e2si, self._counts, self._base)]))
+        else:
+            self.out.write(self.enc2SI * np.array(self._counts) + np.array(self._base))
+        self.vel.write(np.array(self._vel))
+        self.out_enc.write(np.array(self._counts))
 
     def _raw_value(self, i: int, msg: Any) -> int | None:
         value = getattr(msg, "value", None)
+        if type(value) is int and 0 <= value < self.encoderbits and value < _EXACT:
+            return value  # what the checks below make of a counter value in range
         try:
             raw = float(value)
         except (TypeError, ValueError):
@@ -162,23 +187,23 @@ class ReadEncoders(TaskContext):
             raw_int %= self.encoderbits
         return raw_int
 
-    def _read_resets(self) -> None:
-        status, renull = self.in_reNull.read()
-        if status == NewData and renull:
-            self._pending = None
-            if self._all_seen():
-                self._base = np.array([self._offset(i) for i in range(self.n_encoders)]) \
-                    - self.enc2SI * self._counts
-            # before every encoder reported, the first sample nulls anyway
-        status, init = self.in_init.read()
-        if status == NewData:
-            values = np.asarray(init, dtype=float).ravel()
-            if values.size != self.n_encoders or not all_finite(values):
-                self.report_once("init", f"in_init delivered {values.size} values "
-                                 f"{list(values)}; expected {self.n_encoders} finite ones: ignored",
-                                 until="configure")
-                return
-            self._request_positions(values)
+    def _renull(self) -> None:
+        """in_reNull delivered true."""
+        self._pending = None
+        if self._all_seen():
+            self._base = (np.array([self._offset(i) for i in range(self.n_encoders)])
+                          - self.enc2SI * np.array(self._counts)).tolist()
+        # before every encoder reported, the first sample nulls anyway
+
+    def _init(self, init: Any) -> None:
+        """in_init delivered new positions."""
+        values = np.asarray(init, dtype=float).ravel()
+        if values.size != self.n_encoders or not all_finite(values):
+            self.report_once("init", f"in_init delivered {values.size} values "
+                             f"{list(values)}; expected {self.n_encoders} finite ones: ignored",
+                             until="configure")
+            return
+        self._request_positions(values)
 
     def _request_positions(self, values: np.ndarray) -> None:
         if self._all_seen():
@@ -187,10 +212,10 @@ class ReadEncoders(TaskContext):
             self._pending = values.copy()
 
     def _set_positions(self, values: np.ndarray) -> None:
-        self._base = values - self.enc2SI * self._counts
+        self._base = (values - self.enc2SI * np.array(self._counts)).tolist()
 
     def _all_seen(self) -> bool:
-        return self.n_encoders > 0 and all(r is not None for r in self._raw)
+        return self.n_encoders > 0 and None not in self._raw  # the raw values are ints or None
 
     def _offset(self, i: int) -> float:
         return float(self.offset[i]) if len(self.offset) else 0.0

@@ -15,8 +15,21 @@ log = logging.getLogger("deployer")
 
 def clamp_goals(goal: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> np.ndarray:
     """Clamp each goal to ``[lower, upper]``; a joint with both bounds 0 is unbounded."""
-    bounded = (lower != 0) | (upper != 0)
-    return np.where(bounded, np.clip(goal, lower, upper), goal)
+    if not (type(goal) is type(lower) is type(upper) is np.ndarray and goal.ndim == 1
+            and goal.shape == lower.shape == upper.shape
+            and goal.dtype == lower.dtype == upper.dtype == np.float64):
+        bounded = (lower != 0) | (upper != 0)
+        return np.where(bounded, np.clip(goal, lower, upper), goal)
+    # the same per joint on floats (numpy costs a microsecond a call on a few joints):
+    # np.clip is max(g, lo) then min(., hi), each keeping the bound on a tie and a NaN
+    # operand, which gives the same bits, signed zeros included
+    out = []
+    for g, lo, hi in zip(goal.tolist(), lower.tolist(), upper.tolist()):
+        if lo != 0 or hi != 0:
+            g = g if (g != g or g > lo) else lo
+            g = g if (g != g or g < hi) else hi
+        out.append(g)
+    return np.array(out)
 
 
 def _cruise_speed(distance: float, amax: float, dt: float) -> float:
@@ -60,9 +73,14 @@ def profile_step(x: np.ndarray, v: np.ndarray, goal: np.ndarray, vmax: np.ndarra
         if abs(e) <= 0.5 * h * dt and abs(vi) <= h:
             x_new[i], v_new[i], acc[i] = gi, 0.0, -vi / dt
             continue
-        speed = min(_cruise_speed(abs(e), am, dt), vm)
+        # min(c, vm) and min(max(r, -am), am) as the builtins do them (a later argument
+        # wins only when strictly smaller/larger), without their call overhead
+        c = _cruise_speed(abs(e), am, dt)
+        speed = vm if vm < c else c
         aim = speed if e > 0 else -speed
-        a = min(max((aim - vi) / dt, -am), am)
+        r = (aim - vi) / dt
+        r = -am if -am > r else r
+        a = am if am < r else r
         vn = vi + a * dt
         x_new[i], v_new[i], acc[i] = xi + vn * dt, vn, a
     return x_new, v_new, acc
@@ -104,6 +122,7 @@ class ReferenceGenerator(TaskContext):
         self.goal_ports: list = []
         self.x = self.v = self.goal = np.zeros(0)
         self.seeded = False
+        self._good_limits: tuple | None = None  # _limits_key() when the limits were last found good
 
     def configure_hook(self) -> bool:
         n, k, sizes = self.vector_size, self.number_of_inports, list(self.inport_sizes)
@@ -121,6 +140,28 @@ class ReferenceGenerator(TaskContext):
                            for i, s in enumerate(sizes, start=1)]
         self.dynamic.end()
         return True
+
+    def _limits_key(self) -> tuple | None:
+        """Everything ``_limits_error`` looks at, exactly (each array's shape and bytes),
+        or None when a limit is not a float64 array (then nothing is cached)."""
+        lo, hi, vm, am = self.minPosition, self.maxPosition, self.maxVelocity, self.maxAcceleration
+        if not (type(lo) is type(hi) is type(vm) is type(am) is np.ndarray
+                and lo.dtype == hi.dtype == vm.dtype == am.dtype == np.float64):
+            return None
+        return (self.vector_size, self.InterpolatorDt, lo.shape, lo.tobytes(), hi.shape, hi.tobytes(),
+                vm.shape, vm.tobytes(), am.shape, am.tobytes())
+
+    def _limits_ok(self) -> str:
+        """``_limits_error()``, checked again only when a limit changed since it last found
+        them good (the check costs tens of microseconds of numpy calls; the update runs it
+        every period, since a script may change the limits while running)."""
+        key = self._limits_key()
+        if key is not None and key == self._good_limits:
+            return ""
+        bad = self._limits_error()
+        # only a good verdict is kept: a bad one is reported with the values of the moment
+        self._good_limits = key if not bad else None
+        return bad
 
     def _limits_error(self) -> str:
         """What is wrong with the limits (without the component's name), or ""."""
@@ -205,7 +246,7 @@ class ReferenceGenerator(TaskContext):
                 self.report_once("seed", "initial_pos is connected but has no valid sample yet: "
                                  "waiting for it before writing references", logging.ERROR)
                 return
-        bad = self._limits_error()
+        bad = self._limits_ok()
         if bad:  # limits changed while running: keep the joints where they are
             self.report_once("limits", bad + ": holding the reference", logging.ERROR)
             self.v = np.zeros(self.vector_size)

@@ -1,4 +1,5 @@
 """ROS::ReadTwistMsg: bounded, rate-limited, timed-out velocity reference from cmd_vel."""
+import itertools
 import logging
 import math
 
@@ -218,3 +219,35 @@ def test_output_stays_within_limits_for_any_input_stream(events, start_vel, acc_
     assert np.all(np.abs(a) <= amax * (1 + 1e-9))
     # references stopped: after max_interval and the ramp down, exactly zero
     np.testing.assert_array_equal(v[-1], [0.0, 0.0, 0.0])
+
+
+SPECIAL = [0.0, -0.0, 1.0, -1.0, 1.8, -1.8, 5e-324, 1e300, -1e300]
+
+
+@pytest.mark.parametrize("m", [[1.8, 1.0, 3.0], [0.0, -0.0, 0.0], [-0.0, 0.5, math.nan],
+                               [math.inf, -1.0, 5e-324]])
+def test_the_target_is_numpys_clip_bit_for_bit(m):
+    """The target is the command clipped to max_vel: the same bits as numpy's
+    ``v.clip(-max_vel, max_vel)``, signed zeros, NaN bounds and crossed bounds (a limit
+    set to zero or below while running) included."""
+    h = make({"max_start_vel": 1e308})
+    h.comp.property("max_vel").set(m)
+    for v in itertools.product(SPECIAL, repeat=3):
+        h.feed("cmd_vel", twist(*v))
+        h.step()
+        expected = np.array(v).clip(-np.array(m), np.array(m))
+        assert h.comp.target.dtype == expected.dtype and h.comp.target.tobytes() == expected.tobytes(), v
+
+
+def test_fields_of_other_number_types_give_the_reference_of_their_float_values():
+    def run(field):
+        h = make()
+        for k in range(30):
+            h.feed("cmd_vel", Twist(linear=Vector3(field(0.05 * k), field(-0.3), 0.0),
+                                    angular=Vector3(0.0, 0.0, field(0.2))))
+            h.step()
+        return [s.tobytes() for s in h.outputs("out")] + [s.tobytes() for s in h.outputs("out_acc")]
+    floats = run(float)
+    assert run(np.float64) == floats
+    assert run(lambda x: float(np.float32(x))) == run(np.float32)
+    assert run(lambda x: int(x * 10)) == run(lambda x: float(int(x * 10)))

@@ -41,3 +41,27 @@ def test_bad_size_refuses_configure():
     h = Harness(Statistics, {"vector_size": 0})
     assert not h.configured
     assert "vector_size must be positive, got 0" in h.comp.last_error
+
+
+def test_figures_are_numpys_bit_for_bit():
+    """The figures are accumulated on floats: the same bits as numpy's element-wise
+    formulas, signed zeros and a NaN put into ``maximum`` from outside included."""
+    rng = np.random.default_rng(2)
+    data = rng.normal(size=(300, 3)) * np.array([1e-3, 1.0, 1e100])
+    data[::7, 0] = -0.0
+    data[::11, 1] = 0.0
+    h = Harness(Statistics, {"vector_size": 3})
+    sumsq, total, maximum = np.zeros(3), np.zeros(3), np.zeros(3)
+    for k, row in enumerate(data):
+        if k == 150:  # a script setting a figure while running
+            h.comp.property("maximum").set([np.nan, 0.5, -0.0])
+            maximum = h.comp.maximum
+        h.feed("in", row)
+        h.step()
+        sumsq, total = sumsq + row * row, total + row
+        norm2 = np.sqrt(sumsq)
+        maximum = np.maximum(maximum, np.abs(row))
+        for name, expected in (("norm2", norm2), ("rms", norm2 / np.sqrt(k + 1)),
+                               ("mean", total / (k + 1)), ("maximum", maximum)):
+            got = getattr(h.comp, name)
+            assert got.dtype == expected.dtype and got.tobytes() == expected.tobytes(), (k, name)

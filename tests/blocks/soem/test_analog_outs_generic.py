@@ -123,3 +123,23 @@ def test_stop_writes_zeros():
     h.comp.stop()
     np.testing.assert_array_equal(values(h, 1), [0.0, 0.0, 0.0])
     np.testing.assert_array_equal(values(h, 2), [0.0, 0.0, 0.0])
+
+
+def test_sizes_changed_while_running_route_as_numpy_does():
+    """The routing runs on floats while the sizes are the configured ones; after a script
+    changes them while running it is numpy's scatter as before (here: one value
+    broadcast into every used slot; too few values: an error)."""
+    h = Harness(AnalogOutsGeneric, {**BASE, "numberofinports": 1, "input_sizes": [4]})
+    h.feed("in1", np.array([1.0, 2.0, 3.0, 4.0]))
+    h.step()
+    np.testing.assert_array_equal(values(h, 1), [1.0, 2.0, 0.0])
+    np.testing.assert_array_equal(values(h, 2), [0.0, 3.0, 4.0])
+    h.comp.input_sizes = [1]
+    h.feed("in1", np.array([7.0]))
+    h.step()
+    np.testing.assert_array_equal(values(h, 1), [7.0, 7.0, 0.0])
+    np.testing.assert_array_equal(values(h, 2), [0.0, 7.0, 7.0])
+    h.comp.input_sizes = [3]
+    h.feed("in1", np.array([1.0, 2.0, 3.0]))
+    h.step()
+    assert h.comp.state == State.Exception

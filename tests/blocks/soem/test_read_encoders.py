@@ -241,3 +241,25 @@ def test_nothing_is_written_until_every_encoder_reported():
     assert h.output("out") is None
     feed(h, 6, 7)
     np.testing.assert_allclose(h.output("out"), [0.001, 0.0])
+
+
+# -- exactness of the float paths ----------------------------------------------------------
+def test_enc2SI_changed_while_running_scales_from_the_next_sample():
+    h = make(enc2si=(0.001, 0.002))
+    feed(h, 100, 200)
+    feed(h, 110, 190)
+    h.comp.property("enc2SI").set([0.003, -0.5])
+    feed(h, 130, 170)
+    # base from the first sample: offset 0 - 0.001 * 100, 0 - 0.002 * 200
+    np.testing.assert_array_equal(h.output("out"), [0.003 * 130 + (0.0 - 0.001 * 100),
+                                                    -0.5 * 170 + (0.0 - 0.002 * 200)])
+    np.testing.assert_array_equal(h.output("vel"), [0.003 * 20 / 0.001, -0.5 * -20 / 0.001])
+    h.comp.property("enc2SI").set([1.0])  # another size while running: numpy's indexing error
+    feed(h, 131, 171)
+    assert h.comp.state == State.Exception
+
+
+def test_a_counter_value_beyond_2_53_goes_through_a_float_as_any_other():
+    h = Harness(ReadEncoders, {"encoderbits": 2 ** 60, "enc2SI": [1.0]})
+    feed(h, 2 ** 53 + 1)  # float(2**53 + 1) rounds to 2**53
+    np.testing.assert_array_equal(h.output("out_enc"), [2.0 ** 53])

@@ -218,3 +218,42 @@ def test_a_goal_clamps_only_its_own_joints():
     h.run({"posin1": np.array([0.31])})
     h.step(3000)
     np.testing.assert_array_equal(h.output("posout"), [0.31, 0.30])
+
+
+def test_limits_changed_while_running_hold_the_reference_until_good_again(caplog):
+    """The limits are checked every period (the check is skipped only while they are
+    exactly the ones last found good): a script's change and an in-place edit both hold."""
+    h = Harness(ReferenceGenerator, TORSO, period=0.001, start=False)
+    h.feed("initial_pos", np.array([0.30, 0.40]))
+    assert h.comp.start()
+    h.run({"posin1": np.array([0.35]), "posin2": np.array([0.44])}, n=20)
+    assert h.output("velout")[0] > 0
+    with caplog.at_level(logging.ERROR, logger="deployer"):
+        h.comp.property("maxVelocity").set([0.024, -1.0])
+        h.step()
+        held = h.output("posout").copy()
+        h.step(5)
+    np.testing.assert_array_equal(h.output("posout"), held)
+    np.testing.assert_array_equal(h.output("velout"), [0.0, 0.0])
+    assert sum("maxVelocity must be > 0" in r.getMessage() for r in caplog.records) == 1
+    h.comp.property("maxVelocity").set([0.024, 0.024])
+    h.step(5)
+    assert h.output("posout")[0] > held[0]
+    h.comp.maxAcceleration[1] = np.nan  # in place: the same array object, other contents
+    h.step()
+    held = h.output("posout").copy()
+    h.step(5)
+    np.testing.assert_array_equal(h.output("posout"), held)
+    h.comp.maxAcceleration[1] = 0.024
+    h.step(5)
+    assert h.output("posout")[0] > held[0]
+
+
+def test_clamp_goals_is_numpys_clip_bit_for_bit():
+    special = [0.0, -0.0, 1.0, -1.0, 0.26, 0.39, 5e-324, math.inf, -math.inf, math.nan]
+    rng = np.random.default_rng(3)
+    for _ in range(3000):
+        goal, lower, upper = (np.array(rng.choice(special, 3)) for _ in range(3))
+        expected = np.where((lower != 0) | (upper != 0), np.clip(goal, lower, upper), goal)
+        got = clamp_goals(goal, lower, upper)
+        assert got.dtype == expected.dtype and got.tobytes() == expected.tobytes(), (goal, lower, upper)

@@ -1,0 +1,36 @@
+"""Signal::Tracing: the CSV text of each row."""
+import csv
+
+import numpy as np
+
+from blocks.signal.tracing import Tracing
+from harness import Harness
+
+
+def test_rows_are_the_repr_of_each_number_whatever_the_input_dtype(tmp_path):
+    """A row is ``repr(float(v))`` of every entry of the inputs concatenated (float64
+    inputs take a shortcut through lists of floats; other dtypes numpy's concatenation)."""
+    path = tmp_path / "trace.csv"
+    h = Harness(Tracing, {"vector_sizes": [3.0, 2.0], "filename": str(path)})
+    rng = np.random.default_rng(4)
+    fed = []
+    for k in range(40):
+        a = rng.normal(size=3) * 10.0 ** rng.integers(-300, 300, size=3)
+        a[k % 3] = [-0.0, np.nan, np.inf, 5e-324, 0.1][k % 5]
+        b = rng.normal(size=2)
+        if k % 4 == 1:
+            b = b.astype(np.float32)
+        elif k % 4 == 2:
+            b = np.array([k, -k])  # ints
+        elif k % 4 == 3:
+            b = list(b)  # not an array at all
+        h.feed("in2", b)
+        h.feed("in1", a)
+        h.step()
+        fed.append([repr(float(v)) for v in np.concatenate([a, b])])
+    h.comp.stop()
+    with open(path, newline="") as f:
+        data = list(csv.reader(f))
+    assert data[0] == ["time", "driver.feed_in1[0]", "driver.feed_in1[1]", "driver.feed_in1[2]",
+                       "driver.feed_in2[0]", "driver.feed_in2[1]"]
+    assert [row[1:] for row in data[1:]] == fed
