@@ -85,7 +85,9 @@ class CsvLog:
     def add_values(self, t: float, numbers: Any) -> None:
         """Append a row of numbers in column order (the fast path, once the header is fixed)."""
         if self._file is not None:
-            self._writer.writerow([repr(t), *map(_fmt, numbers)])
+            # every field is a float's repr, which csv never quotes: one join writes the
+            # bytes csv.writer would (its line ends in \r\n)
+            self._file.write(",".join([repr(t), *map(repr, map(float, numbers))]) + "\r\n")
             self.rows += 1
 
     def _fix_header(self) -> None:
