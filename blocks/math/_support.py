@@ -122,5 +122,7 @@ class DynamicInterface:
     def _drop_property(self, name: str) -> None:
         # the core has no remove_property: the component owns its property table
         self.comp.properties.pop(name, None)
-        if name in vars(self.comp):
+        try:  # not ``vars(comp)``: that would turn the component's inline attributes into a dict
             delattr(self.comp, name)
+        except AttributeError:
+            pass

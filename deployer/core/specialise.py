@@ -51,12 +51,16 @@ def specialise(comp: "TaskContext") -> Callable[[], None] | None:
     event port), so it is compiled once per shape and every component of that shape
     gets its own closure cells: rebuilding a schedule costs microseconds a component.
     """
-    if "update_hook" in vars(comp):  # patched on the instance: leave it alone
-        return None
+    # never vars(comp): CPython 3.11 keeps an instance's attributes inline until its
+    # __dict__ is asked for, and every attribute access is slower after that
     fn = getattr(type(comp).update_hook, "__func__", type(comp).update_hook)
-    if not isinstance(fn, types.FunctionType):
+    bound = getattr(comp, "update_hook", None)
+    if not (isinstance(fn, types.FunctionType) and getattr(bound, "__func__", None) is fn):
+        return None  # not a plain method, or patched on the instance: leave it alone
+    found = _source(fn)
+    if found is None:
         return None
-    key = (fn.__code__, _shape(comp))
+    key = (fn.__code__, _shape(comp, found[2]))
     if key not in _compiled:
         _compiled[key] = _rewrite(fn, comp)
     entry = _compiled[key]
@@ -69,16 +73,22 @@ def specialise(comp: "TaskContext") -> Callable[[], None] | None:
     return types.FunctionType(code, fn.__globals__, fn.__name__, fn.__defaults__, closure).__get__(comp)
 
 
-def _shape(comp: "TaskContext") -> tuple:
+def _shape(comp: "TaskContext", attrs: tuple[str, ...]) -> tuple:
     """What the rewritten statements depend on: per port attribute, its channels' kinds."""
-    return tuple((attr, type(p).__name__, tuple((ch.queue is None, ch.input.event) for ch in p.channels))
-                 for attr, p in vars(comp).items() if isinstance(p, (InputPort, OutputPort)))
+    shape = []
+    for attr in attrs:
+        p = getattr(comp, attr, None)
+        if isinstance(p, (InputPort, OutputPort)):
+            shape.append((attr, type(p).__name__, tuple((ch.queue is None, ch.input.event) for ch in p.channels)))
+        else:
+            shape.append((attr, None, ()))
+    return tuple(shape)
 
 
 def _resolve(comp: "TaskContext", recipe: Recipe) -> Any:
     if recipe[0] == "value":
         return recipe[1]
-    port = vars(comp)[recipe[1]]
+    port = getattr(comp, recipe[1])
     if recipe[0] == "port":
         return port
     chan = port.channels[recipe[2]]
@@ -101,15 +111,21 @@ def _rewrite(fn: types.FunctionType, comp: "TaskContext") -> tuple[types.CodeTyp
 
 
 def _definition(fn: types.FunctionType) -> ast.FunctionDef | None:
-    """A fresh parse of ``fn``'s definition from its file, if that compiles to the code
-    that runs (not for an edited file, a decorator, or a signature other than (self))."""
+    """A fresh parse of ``fn``'s definition from its file (see ``_source``)."""
+    found = _source(fn)
+    return None if found is None else _parse_definition(found[0], found[1])  # type: ignore[return-value]
+
+
+def _source(fn: types.FunctionType) -> tuple[str, int, tuple[str, ...]] | None:
+    """(source, first line, attributes X of its ``self.X.read()``/``self.X.write(...)``
+    calls) of ``fn``, if the source compiles to the code that runs (not for an edited
+    file, a decorator, or a signature other than (self))."""
     if fn.__code__ not in _sources:
         _sources[fn.__code__] = _checked_source(fn)
-    found = _sources[fn.__code__]
-    return None if found is None else _parse_definition(*found)
+    return _sources[fn.__code__]
 
 
-def _checked_source(fn: types.FunctionType) -> tuple[str, int] | None:
+def _checked_source(fn: types.FunctionType) -> tuple[str, int, tuple[str, ...]] | None:
     # the definition is found in the module's own parse (tokenising the function's lines,
     # as inspect.getsource does, costs more than the rest together)
     module = _module(fn)
@@ -122,8 +138,14 @@ def _checked_source(fn: types.FunctionType) -> tuple[str, int] | None:
     fdef = _parse_definition(*found)
     if not isinstance(fdef, ast.FunctionDef):
         return None
+    me = fdef.args.args[0].arg
+    attrs = tuple(dict.fromkeys(
+        n.func.value.attr for n in ast.walk(fdef)
+        if isinstance(n, ast.Call) and isinstance(n.func, ast.Attribute) and n.func.attr in ("read", "write")
+        and isinstance(n.func.value, ast.Attribute) and isinstance(n.func.value.value, ast.Name)
+        and n.func.value.value.id == me))
     compiled = _compile(fdef, code.co_freevars, fn)
-    return found if compiled is not None and compiled.co_code == code.co_code else None
+    return (*found, attrs) if compiled is not None and compiled.co_code == code.co_code else None
 
 
 def _parse_definition(text: str, first: int) -> ast.stmt | None:
@@ -132,7 +154,7 @@ def _parse_definition(text: str, first: int) -> ast.stmt | None:
     return tree.body[0] if tree.body else None
 
 
-_sources: dict[types.CodeType, tuple[str, int] | None] = {}
+_sources: dict[types.CodeType, tuple[str, int, tuple[str, ...]] | None] = {}
 _compiled: dict[tuple, tuple[types.CodeType, dict[str, Recipe]] | None] = {}
 
 
@@ -233,7 +255,7 @@ class _PortStatements:
                 and isinstance(node.func.value.value, ast.Name) and node.func.value.value.id == self.self_name):
             return None, None
         attr = node.func.value.attr
-        port = vars(self.comp).get(attr)
+        port = getattr(self.comp, attr, None)
         return (attr, port) if isinstance(port, kind) else (None, None)
 
     def statement(self, stmt: ast.stmt) -> list[ast.stmt]:
