@@ -78,7 +78,7 @@ def _shape(comp: "TaskContext", attrs: tuple[str, ...]) -> tuple:
     shape = []
     for attr in attrs:
         p = getattr(comp, attr, None)
-        if isinstance(p, (InputPort, OutputPort)):
+        if type(p) in (InputPort, OutputPort):  # a subclass may override read or write
             shape.append((attr, type(p).__name__, tuple((ch.queue is None, ch.input.event) for ch in p.channels)))
         else:
             shape.append((attr, None, ()))
@@ -256,7 +256,7 @@ class _PortStatements:
             return None, None
         attr = node.func.value.attr
         port = getattr(self.comp, attr, None)
-        return (attr, port) if isinstance(port, kind) else (None, None)
+        return (attr, port) if type(port) is kind else (None, None)  # not a subclass's read/write
 
     def statement(self, stmt: ast.stmt) -> list[ast.stmt]:
         """``stmt`` rewritten (a list, as one statement may become several)."""

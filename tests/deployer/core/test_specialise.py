@@ -235,3 +235,24 @@ def test_components_of_one_shape_share_the_compiled_code_and_not_their_ports():
     assert ha.__code__ is hb.__code__ and hc.__code__ is not ha.__code__
     ha()
     assert sa.in_.read() == (NewData, 1.0) and sb.in_.read() == (NoData, None)
+
+
+def test_a_port_subclass_keeps_its_own_read_and_write():
+    from deployer.core.ports import InputPort
+
+    class Counting(InputPort):
+        reads = 0
+
+        def read(self):
+            Counting.reads += 1
+            return super().read()
+
+    src, sink = Source("src"), Sink("sink")
+    sink.in_ = Counting("in2", "double", sink, event=True)
+    connect(src.out, sink.in_)
+    hook = specialise(sink)
+    if hook is not None:
+        hook()
+    else:
+        sink.update_hook()
+    assert Counting.reads == 1
