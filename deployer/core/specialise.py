@@ -14,9 +14,10 @@ cells and line numbers; only two statement forms change:
 - ``self.p.write(EXPR)`` as a statement (``p`` an output port).
 
 Any other use of a port (``self.ports["x"]``, a port in a list, ``read()`` inside an
-expression) stays a method call. A hook whose source cannot be found, or whose source
-no longer compiles to the bytecode that is running (an edited file, ``super()``, a
-decorator), is not specialised: the schedule calls the original.
+expression) stays a method call, and so does every port of a subclass of the runtime's
+port classes. A hook whose source cannot be found, or whose source does not compile to
+the bytecode that is running (the file was edited since the import, a decorator), is
+not specialised: the schedule calls the original.
 """
 from __future__ import annotations
 
