@@ -182,7 +182,38 @@ def _blocks(kind: str) -> dict[str, type[TaskContext]]:
                 self.x, self.v = x, v = a11 * x + a12 * v + b1 * f, a21 * x + a22 * v + b2 * f
             self.out.write(c1 * x + c2 * v)
 
-    return {c.__name__: c for c in (Reference, Sum, Gain, Integrator, Clip, LowPass, Plant)}
+    # On 4-vectors the two state spaces compute element by element on floats, as the
+    # library's components do: numpy costs about a microsecond a call on 4 entries, and
+    # each would make 15 calls a tick. Their states are lists of floats. (Classes of
+    # their own: the comprehensions would turn the scalar hooks' locals into cells.)
+    class VectorLowPass(LowPass):
+        """LowPass on 4-vectors."""
+
+        def update_hook(self) -> None:
+            a11, a12, a21, a22, b1, b2, c1, c2, d = self.abcd
+            _, u = self.in_.read()
+            z1, z2, us = self.z1, self.z2, u.tolist()
+            self.out.write(np.array([c1 * p + c2 * q + d * w for p, q, w in zip(z1, z2, us)]))
+            self.z1 = [a11 * p + a12 * q + b1 * w for p, q, w in zip(z1, z2, us)]
+            self.z2 = [a21 * p + a22 * q + b2 * w for p, q, w in zip(z1, z2, us)]
+
+    class VectorPlant(Plant):
+        """Plant on 4-vectors."""
+
+        def update_hook(self) -> None:
+            a11, a12, a21, a22, b1, b2, c1, c2 = self.abc
+            status, f = self.force.read()
+            x, v = self.x, self.v
+            if status != NoData:
+                fs = f.tolist()
+                self.x, self.v = x, v = ([a11 * p + a12 * q + b1 * w for p, q, w in zip(x, v, fs)],
+                                         [a21 * p + a22 * q + b2 * w for p, q, w in zip(x, v, fs)])
+            self.out.write(np.array([c1 * p + c2 * q for p, q in zip(x, v)]))
+
+    if vector:
+        LowPass, Plant = VectorLowPass, VectorPlant  # noqa: F811 (named for the chain)
+    return {"Reference": Reference, "Sum": Sum, "Gain": Gain, "Integrator": Integrator, "Clip": Clip,
+            "LowPass": LowPass, "Plant": Plant}
 
 
 class FrameworkLoop:
@@ -194,6 +225,7 @@ class FrameworkLoop:
         k = coefficients()
         blocks = _blocks("doubles" if vector else "double")
         zero: Callable[[], Any] = (lambda: np.zeros(CHANNELS)) if vector else (lambda: 0.0)
+        state: Callable[[], Any] = (lambda: [0.0] * CHANNELS) if vector else (lambda: 0.0)
         self.chains = []
         for c in ([None] if vector else range(CHANNELS)):
             tag = "" if c is None else str(c)
@@ -208,14 +240,14 @@ class FrameworkLoop:
 
             ref = make("Reference", "ref",
                        value=np.array(REFERENCES) if c is None else REFERENCES[c])
-            plant = make("Plant", "plant", x=zero(), v=zero(),
+            plant = make("Plant", "plant", x=state(), v=state(),
                          abc=tuple(k[n] for n in ("pa11", "pa12", "pa21", "pa22", "pb1", "pb2", "pc1", "pc2")))
             err = make("Sum", "error", sign=-1.0)
             kp = make("Gain", "kp", k=KP)
             integ = make("Integrator", "integrator", xi=zero())
             ki = make("Gain", "ki", k=KI)
             pi = make("Sum", "pi", sign=1.0)
-            lp = make("LowPass", "lowpass", z1=zero(), z2=zero(),
+            lp = make("LowPass", "lowpass", z1=state(), z2=state(),
                       abcd=tuple(k[n] for n in ("la11", "la12", "la21", "la22", "lb1", "lb2", "lc1", "lc2", "ld")))
             gain = make("Gain", "gain", k=GAIN)
             clip = make("Clip", "clip")
