@@ -211,8 +211,18 @@ def _connect(distributed: Any, scheduler: str, workers: int | None, timeout: flo
         # one thread per worker: the simulation holds the GIL, and tasks may change the
         # working directory, which threads of one process share; any free port for the
         # dashboard (8787 may be taken)
-        cluster = distributed.LocalCluster(n_workers=workers or os.cpu_count() or 1, threads_per_worker=1,
-                                           processes=True, dashboard_address=":0")
+        n = workers or os.cpu_count() or 1
+        for attempt in (1, 2):
+            try:
+                cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                                   dashboard_address=":0")
+                break
+            except (AssertionError, OSError, TimeoutError) as exc:
+                # distributed gives its IO-loop thread 10 s to start (an AssertionError
+                # after that): on a saturated machine that can pass, so once more
+                if attempt == 2:
+                    raise BatchError(f"cannot start a local Dask cluster of {n} workers: "
+                                     f"{_error_text(exc) or 'its event loop did not start'}") from None
         return cluster, distributed.Client(cluster)
     try:
         return None, distributed.Client(scheduler, timeout=timeout)

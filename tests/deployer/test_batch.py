@@ -125,3 +125,16 @@ def test_batch_options_give_every_script_the_same_flags():
     for bad in ("0", "two"):
         with pytest.raises(SystemExit):
             p.parse_args(["--workers", bad])
+
+
+def test_a_local_cluster_that_cannot_start_is_tried_twice_then_named(monkeypatch):
+    distributed = pytest.importorskip("distributed")
+    tries = []
+
+    def stalled(**kwargs):
+        tries.append(kwargs["n_workers"])
+        raise AssertionError  # what distributed raises when its IO loop does not start in 10 s
+    monkeypatch.setattr(distributed, "LocalCluster", stalled)
+    with pytest.raises(BatchError, match="cannot start a local Dask cluster of 2 workers"):
+        run_batch(work, ITEMS, scheduler="local", workers=2)
+    assert tries == [2, 2]
