@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import gc
 import logging
 import os
 import sys
@@ -212,6 +213,10 @@ def _connect(distributed: Any, scheduler: str, workers: int | None, timeout: flo
         # working directory, which threads of one process share; any free port for the
         # dashboard (8787 may be taken)
         n = workers or os.cpu_count() or 1
+        # a Client whose connection failed earlier in this process may still await
+        # collection: its __del__ closes its event loop, and run inside LocalCluster's
+        # own loop start it deadlocks distributed (seen: a test run hung there)
+        gc.collect()
         for attempt in (1, 2):
             try:
                 cluster = distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
@@ -227,9 +232,13 @@ def _connect(distributed: Any, scheduler: str, workers: int | None, timeout: flo
     try:
         return None, distributed.Client(scheduler, timeout=timeout)
     except (OSError, ValueError) as exc:
-        raise BatchError(f"cannot reach a Dask scheduler at {scheduler}: {exc}. Start one with 'dask scheduler' "
-                         f"and workers with 'dask worker {scheduler}', or use --scheduler local "
-                         f"(docs/batch.md)") from None
+        problem = str(exc)
+    # raised outside the except clause: the failed Client's frames stay out of the
+    # error's context, so the half-made Client is collected now, not at a random later time
+    gc.collect()
+    raise BatchError(f"cannot reach a Dask scheduler at {scheduler}: {problem}. Start one with 'dask scheduler' "
+                     f"and workers with 'dask worker {scheduler}', or use --scheduler local "
+                     f"(docs/batch.md)")
 
 
 def _dask_tasks(distributed: Any, client: Any, fn: Callable[[T], R], items: list[T]
