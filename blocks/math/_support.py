@@ -94,11 +94,11 @@ class DynamicInterface:
         return port
 
     def property(self, name: str, type_name: str, default: Any = None, doc: str = "",
-                 unit: str = "") -> None:
-        """Declare a property (its value is ``comp.<name>``)."""
+                 unit: str = "", **rules: Any) -> None:
+        """Declare a property (its value is ``comp.<name>``); ``rules`` as for Property."""
         old = self.comp.properties.get(name)
         if old is None or name not in self.props or old.type != type_name:
-            self.comp.add_property(name, type_name, default, doc, unit=unit)
+            self.comp.add_property(name, type_name, default, doc, unit=unit, **rules)
         self._keep_props.append(name)
 
     def end(self) -> None:

@@ -16,8 +16,10 @@ class Saturation(Elementwise):
     """Clamp each element of a vector to ``[lower, upper]``."""
 
     vector_size = Property("int", 1, "number of elements")
-    lower = Property("array", [], "lower bound per element (vector_size entries)", unit="unit of in")
-    upper = Property("array", [], "upper bound per element (vector_size entries)", unit="unit of in")
+    lower = Property("array", [], "lower bound per element (vector_size entries; -inf: none)",
+                     unit="unit of in", finite=False)
+    upper = Property("array", [], "upper bound per element (vector_size entries; inf: none)",
+                     unit="unit of in", finite=False)
 
     in_ = Input("doubles", name="in", event=True, size="vector_size", doc="signal")
     out = Output("doubles", size="vector_size", doc="min(max(in, lower), upper)")

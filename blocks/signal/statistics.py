@@ -22,10 +22,10 @@ class Statistics(TaskContext):
     skip_time = Property("double", 0.0, "ignore samples before this time", unit="s")
     count = Property("int", 0, "samples accumulated")
     nan_count = Property("int", 0, "samples with a NaN or infinite element")
-    norm2 = Property("array", [], "2-norm over samples, per element")
-    rms = Property("array", [], "root mean square, per element")
-    mean = Property("array", [], "mean, per element")
-    maximum = Property("array", [], "largest magnitude, per element")
+    norm2 = Property("array", [], "2-norm over samples, per element", finite=False)
+    rms = Property("array", [], "root mean square, per element", finite=False)
+    mean = Property("array", [], "mean, per element", finite=False)
+    maximum = Property("array", [], "largest magnitude, per element", finite=False)
 
     inp = Input("doubles", name="in", event=True, size="vector_size")
 

@@ -8,12 +8,16 @@ from typing import Any
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
+from deployer.core.samples import REFUSE, conform
 
 log = logging.getLogger("deployer")
 
 #: A joint error above its maximum trips on the sample that makes it MORE than this
 #: many consecutive samples (the 4th).
 MAX_CONSECUTIVE_ERRORS = 3
+#: Default ``stale_periods``: the thesis saw four EtherCAT frames lost in a row (3.6.3),
+#: so a few more than that; at 1 kHz a silent chain trips within 11 ms.
+STALE_PERIODS = 10
 
 
 @component("SUPERVISORY::Safety")
@@ -31,7 +35,15 @@ class Safety(TaskContext):
     - an additional safety is armed by its first new ``true`` after start; a new
       ``false`` on an armed one trips (before that, ``false`` means "not ready yet",
       e.g. the torso encoders not initialised, and holds ``enable`` false untripped);
-    - a NaN or infinite entry, or a vector of the wrong size, trips at once.
+    - a NaN or infinite entry among the checked ones trips at once, and so does a vector
+      with fewer than ``Nj``/``Nm`` elements; the elements after the first ``Nj``/``Nm``
+      are not checked (RTT's sizes are data: core/samples.py), which is reported once;
+    - stale inputs trip: once an input has delivered twice, its expected period is the
+      shortest interval seen between its samples, and no new sample for more than
+      ``stale_periods`` of those periods trips. A chain upstream that falls silent (a
+      component that stopped writing, a bus that stopped) would otherwise leave
+      ``enable`` true and the motors on their last command. The Safety wakes itself up
+      for this check (``wake_after``) when its triggering input stops.
 
     Tripped is latched: ``enable`` false and ``error`` true every update until the next
     start, which clears the latch, the counts and the arming. Untripped, ``enable`` is
@@ -43,15 +55,21 @@ class Safety(TaskContext):
     # closes through a polled port, which the engine reads a tick late: the Safety itself
     # runs in the same tick as the effort it checks, so a trip reaches the boards at once.
 
-    Nj = Property("int", 0, "number of joints (size of jointErrors)", aliases=("NJ",))
-    Nm = Property("int", 0, "number of motors (size of controlEffort)", aliases=("NM",))
+    Nj = Property("int", 0, "number of joints (size of jointErrors)", aliases=("NJ",), min=0,
+                  structural=True)
+    Nm = Property("int", 0, "number of motors (size of controlEffort)", aliases=("NM",), min=0,
+                  structural=True)
     maxJointErrors = Property("array", [], "largest allowed |joint error|, Nj entries",
-                              unit="joint units (m, rad, m/s, ...)")
+                              unit="joint units (m, rad, m/s, ...)", size="Nj", min=0.0)
     motorSaturations = Property("array", [], "|control effort| at or above which a motor counts "
-                                "as saturated, Nm entries", unit="effort units (bits, V, Nm)")
-    maxConSatTime = Property("double", 0.0, "longest allowed continuous saturation", unit="s")
+                                "as saturated, Nm entries", unit="effort units (bits, V, Nm)",
+                                size="Nm", min=0.0)
+    maxConSatTime = Property("double", 0.0, "longest allowed continuous saturation", unit="s", min=0.0)
     additional_safeties = Property("strings", [], "names of extra std_msgs/Bool inputs made at "
-                                   "configure: each must say true before enable; false after that trips")
+                                   "configure: each must say true before enable; false after that trips",
+                                   structural=True)
+    stale_periods = Property("int", STALE_PERIODS, "an input silent for more than this many of its "
+                             "expected periods trips (the thesis saw 4 frames lost in a row)", min=1)
 
     jointErrors = Input("doubles", size="Nj", doc="joint errors, Nj values")
     controlEffort = Input("doubles", event=True, size="Nm", doc="control efforts, Nm values (triggers)")
@@ -66,7 +84,7 @@ class Safety(TaskContext):
 
     # -- lifecycle ---------------------------------------------------------------------
     def configure_hook(self) -> bool:
-        self._check_properties()
+        self.check_properties()  # the real scripts set every limit before configure
         for port in self._extra:
             self.remove_port(port.name)
         taken = set(self.ports)
@@ -81,7 +99,6 @@ class Safety(TaskContext):
         return True
 
     def start_hook(self) -> bool:
-        self._check_properties()
         if self.Nj > 0:
             self.require(self.jointErrors.connected(),
                          f"{self.name}: input jointErrors is not connected (Nj is {self.Nj})")
@@ -103,18 +120,6 @@ class Safety(TaskContext):
             self.remove_port(port.name)
         self._extra = []
 
-    def _check_properties(self) -> None:
-        self.require(self.Nj >= 0, f"{self.name}: property Nj must be >= 0, got {self.Nj}")
-        self.require(self.Nm >= 0, f"{self.name}: property Nm must be >= 0, got {self.Nm}")
-        for prop, n, size in (("maxJointErrors", "Nj", self.Nj), ("motorSaturations", "Nm", self.Nm)):
-            value = getattr(self, prop)
-            self.require(len(value) == size, f"{self.name}: property {prop} has {len(value)} "
-                         f"entries, {n} is {size}")
-            self.require(bool(np.all(np.isfinite(value)) and np.all(value >= 0)),
-                         f"{self.name}: property {prop} must be finite and >= 0, got {list(value)}")
-        self.require(math.isfinite(self.maxConSatTime) and self.maxConSatTime >= 0,
-                     f"{self.name}: property maxConSatTime must be >= 0 s, got {self.maxConSatTime}")
-
     def _clear(self) -> None:
         #: True once tripped, until the next start.
         self.tripped = False
@@ -123,6 +128,7 @@ class Safety(TaskContext):
         self._armed: set[str] = set()  # additional safeties that delivered true since start
         self._counts = np.zeros(max(self.Nj, 0), dtype=int)
         self._sat_since: list[float | None] = [None] * max(self.Nm, 0)
+        self._fresh: dict[str, Freshness] = {}
 
     # -- run time ----------------------------------------------------------------------
     def update_hook(self) -> None:
@@ -131,6 +137,7 @@ class Safety(TaskContext):
             status, msg = port.read()
             if status != NewData:
                 continue
+            self._arrived(port.name, now)
             if bool(getattr(msg, "data", msg)):
                 self._armed.add(port.name)
             elif port.name in self._armed:
@@ -140,25 +147,47 @@ class Safety(TaskContext):
             status, e = self.jointErrors.read()
             ready = ready and status != NoData
             if status == NewData:
+                self._arrived("jointErrors", now)
                 self._check_joint_errors(e)
         if self.Nm > 0:
             status, u = self.controlEffort.read()
             ready = ready and status != NoData
             if status == NewData:
+                self._arrived("controlEffort", now)
                 self._check_efforts(u, now)
+        if not self.tripped:
+            self._check_stale(now)
         self.enable.write(ready and not self.tripped)
         self.error_out.write(self.tripped)
 
+    def _arrived(self, port: str, now: float) -> None:
+        f = self._fresh.get(port)
+        if f is None:
+            self._fresh[port] = Freshness(now)
+        else:
+            f.arrived(now)
+
+    def _check_stale(self, now: float) -> None:
+        """Trip on an input silent for more than ``stale_periods`` of its periods, else ask
+        to be woken at the first tick at which one would be."""
+        first = math.inf
+        for port, f in self._fresh.items():
+            if f.period == math.inf:
+                continue
+            silent, allowed = now - f.last, self.stale_periods * f.period
+            if silent > allowed + 1e-9:
+                self._trip(f"no new {port} for {silent:g} s (its period is {f.period:g} s; "
+                           f"more than {self.stale_periods} periods: the chain upstream stopped)")
+                return
+            first = min(first, allowed - silent)
+        if first < math.inf:
+            self.wake_after(first + 0.5 * self.engine.clock.dt if self.engine else first)
+
     def _vector(self, x: Any, size: int, port: str, prop: str) -> np.ndarray | None:
-        try:
-            v = np.asarray(x, dtype=float)
-        except (TypeError, ValueError):
-            self._trip(f"{port} delivered {type(x).__name__}, not {size} numbers")
-            return None
-        if v.ndim != 1:  # a vector already is its ravel (same values; ravel costs a view)
-            v = v.ravel()
-        if v.size != size:
-            self._trip(f"{port} delivered {v.size} values, {prop} is {size}")
+        v = conform(self, port, x, size, short=REFUSE)
+        if v is None:
+            got = np.asarray(x).size if isinstance(x, (list, tuple, np.ndarray)) else 0
+            self._trip(f"{port} delivered {got} values, fewer than {prop} = {size}")
             return None
         if not all(map(math.isfinite, v.tolist())):  # all_finite, knowing v is 1-D float
             self._trip(f"{port} delivered non-finite values {list(v)}")
@@ -169,21 +198,17 @@ class Safety(TaskContext):
         e = self._vector(x, self.Nj, "jointErrors", "Nj")
         if e is None:
             return
-        limits = self.maxJointErrors
-        if isinstance(limits, np.ndarray) and limits.shape == e.shape == self._counts.shape:
-            # on floats: numpy costs microseconds a call on three entries; the array is
-            # only rebuilt when a count changes
-            old = self._counts.tolist()
-            counts = [c + 1 if abs(v) > m else 0 for v, m, c in zip(e.tolist(), limits.tolist(), old)]
-            if counts != old:
-                self._counts = np.array(counts, dtype=int)
-        else:
-            self._counts = np.where(np.abs(e) > limits, self._counts + 1, 0)
-            counts = self._counts.ravel().tolist()
+        # on floats: numpy costs microseconds a call on three entries; the array is only
+        # rebuilt when a count changes
+        old = self._counts.tolist()
+        counts = [c + 1 if abs(v) > m else 0
+                  for v, m, c in zip(e.tolist(), self.maxJointErrors.tolist(), old)]
+        if counts != old:
+            self._counts = np.array(counts, dtype=int)
         for i, c in enumerate(counts):
             if c > MAX_CONSECUTIVE_ERRORS:
                 self._trip(f"joint error {i + 1} is {e[i]:g}, above {self.maxJointErrors[i]:g} for "
-                           f"{self._counts[i]} consecutive samples")
+                           f"{c} consecutive samples")
 
     def _check_efforts(self, x: Any, now: float) -> None:
         u = self._vector(x, self.Nm, "controlEffort", "Nm")
@@ -191,8 +216,7 @@ class Safety(TaskContext):
             return
         # floats instead of numpy scalars (indexing an array costs as much as the test)
         us = u.tolist()
-        sats = self.motorSaturations
-        sats = sats.tolist() if isinstance(sats, np.ndarray) and sats.ndim == 1 else sats
+        sats = self.motorSaturations.tolist()
         for i in range(self.Nm):
             if abs(us[i]) >= sats[i]:
                 t0 = self._sat_since[i]
@@ -210,3 +234,20 @@ class Safety(TaskContext):
             self.trip_reason = reason
             log.error("%s: t=%.4f s: safety tripped: %s; disabled until restarted",
                       self.name, self.time(), reason)
+
+
+class Freshness:
+    """When an input last delivered, and its expected period: the shortest interval seen
+    between two of its samples (lost frames only ever lengthen an interval)."""
+    __slots__ = ("last", "period")
+
+    def __init__(self, now: float) -> None:
+        self.last = now
+        self.period = math.inf
+
+    def arrived(self, now: float) -> None:
+        """A new sample at ``now``."""
+        dt = now - self.last
+        if 0.0 < dt < self.period:
+            self.period = dt
+        self.last = now

@@ -1,7 +1,9 @@
 """TaskContext: the component base class, with RTT's lifecycle and declared interface."""
 from __future__ import annotations
 
+import builtins
 import logging
+import math
 import traceback
 from typing import TYPE_CHECKING, Any, ClassVar
 
@@ -17,6 +19,9 @@ if TYPE_CHECKING:
     from .engine import Engine
 
 log = logging.getLogger("deployer")
+
+#: ``_wake_tick`` of a component that asked for no wake-up.
+NEVER = 1 << 62
 
 #: ``TaskContext.report_once``: when a reported problem is forgotten -> the message's ending.
 _REPORT_ENDINGS = {"start": "(reported once until the next start)",
@@ -55,6 +60,7 @@ class TaskContext(Service):
         self.engine: Engine | None = None
         self.activity: Activity | None = None
         self._triggered = False
+        self._wake_tick = NEVER  # wake_after: the tick at which the engine runs it anyway
         self.exception_message = ""
         self.last_error = ""
         self.property_aliases: dict[str, str] = {}
@@ -148,6 +154,14 @@ class TaskContext(Service):
         log.warning("%s: %s", self.name, self.last_error)
         return False
 
+    def wake_after(self, seconds: float) -> None:
+        """Run this component's update at the first tick ``seconds`` from now, unless an
+        event runs it earlier (each run cancels the wake-up; ask again). A watchdog: an
+        event-driven safety uses it to notice that its inputs stopped arriving."""
+        engine = self.engine
+        if engine is not None:
+            self._wake_tick = engine.clock.tick + max(1, math.ceil(seconds / engine.clock.dt - 1e-9))
+
     def _guarded(self, hook: Any, transition: str) -> bool:
         self.last_error = ""
         try:
@@ -165,12 +179,36 @@ class TaskContext(Service):
             log.error("%s: %s refused: %s", self.name, transition, self.last_error)
         return ok
 
+    @builtins.property  # the name ``property`` is TaskContext.property in this class body
+    def is_running(self) -> bool:
+        """True in Running and RunTimeError: property writes are then checked (Property)."""
+        return self.state is State.Running or self.state is State.RunTimeError
+
+    def check_properties(self, structural_only: bool = False) -> None:
+        """Raise LifecycleError naming the first property whose value breaks its declaration
+        (``Property.size``, ``finite``, ``min`` ...); the core calls it before configure
+        (structural properties) and before start (all)."""
+        for slot in list(self.properties.values()):
+            if structural_only and not slot.decl.structural:
+                continue
+            problem = slot.check()
+            if problem:
+                raise LifecycleError(f"{self.name}: {problem}")
+
+    def _configure_checked(self) -> bool | None:
+        self.check_properties(structural_only=True)
+        return self.configure_hook()
+
+    def _start_checked(self) -> bool | None:
+        self.check_properties()
+        return self.start_hook()
+
     def configure(self) -> bool:
         """PreOperational/Stopped -> Stopped when ``configure_hook`` accepts."""
         if not self._check("configure"):
             return False
         self._forget_reports("configure")
-        if self._guarded(self.configure_hook, "configure"):
+        if self._guarded(self._configure_checked, "configure"):
             self.state = State.Stopped
             return True
         if self.state != State.Exception:
@@ -182,9 +220,10 @@ class TaskContext(Service):
         if not self._check("start"):
             return False
         self._forget_reports("start")
-        if self._guarded(self.start_hook, "start"):
+        if self._guarded(self._start_checked, "start"):
             self.state = State.Running
             self._triggered = False
+            self._wake_tick = NEVER
             if self.engine is not None:
                 self.engine.on_started(self)
             return True

@@ -19,7 +19,7 @@ import networkx as nx
 
 from .activity import Activity
 from .clock import RealtimeClock, SimClock
-from .component import TaskContext
+from .component import NEVER, TaskContext
 from .errors import ScheduleError
 from .lifecycle import State
 from .profile import Profile
@@ -239,8 +239,9 @@ class Engine:
         # TaskContext.step inlined for components that keep it (the hot loop of every
         # run); State members are singletons, so ``is`` is the exact test
         for comp, stride, slaves, inline in self._plan:  # type: ignore[union-attr]
-            if comp._triggered or (stride and k % stride == 0):
+            if comp._triggered or (stride and k % stride == 0) or k >= comp._wake_tick:
                 comp._triggered = False
+                comp._wake_tick = NEVER
                 state = comp.state
                 if state is _RUNNING:
                     if inline:
@@ -325,21 +326,26 @@ def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]],
     its test, each update hook with its port statements specialised to the connections
     (``specialise``). The same work in the same order, so the same results. With a
     ``profile``, each component's turn is timed into it."""
-    env: dict[str, object] = {"RUN": _RUNNING, "RTE": _RUNTIME_ERROR, "NS": time.perf_counter_ns}
+    # Only generated names (c0, h0, ...) and integers go into the source: a component's
+    # name is script text, and script text is never compiled (a name with a newline
+    # would otherwise be code). The names are in env, for a debugger.
+    env: dict[str, object] = {"RUN": _RUNNING, "RTE": _RUNTIME_ERROR, "NS": time.perf_counter_ns,
+                              "NEVER": NEVER}
     lines = ["def _tick(k):"]
     for i, (comp, stride, slaves, inline) in enumerate(plan):
         c = f"c{i}"
         env[c] = comp
-        lines.append(f"    # {comp.name}")
+        lines.append(f"    # component {i} of the plan")
         start = len(lines)
         pad = "        "
         if stride == 1:
             pad = "    "
         elif stride:
-            lines.append(f"    if {c}._triggered or k % {stride} == 0:")
+            lines.append(f"    if {c}._triggered or k % {int(stride)} == 0 or k >= {c}._wake_tick:")
         else:
-            lines.append(f"    if {c}._triggered:")
+            lines.append(f"    if {c}._triggered or k >= {c}._wake_tick:")
         lines.append(f"{pad}{c}._triggered = False")
+        lines.append(f"{pad}{c}._wake_tick = NEVER")
         lines.append(f"{pad}st = {c}.state")
         if inline:
             hook = specialise(comp)

@@ -1,16 +1,20 @@
 """Ports, connection policies and the channels between them (RTT data-flow semantics)."""
 from __future__ import annotations
 
+import logging
 from collections import deque
 from dataclasses import dataclass, field
 from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
 from .errors import ConnectionError_
+from .samples import RULE_LONG, RULE_SHORT
 from .types import lookup_type
 
 if TYPE_CHECKING:
     from .component import TaskContext
+
+log = logging.getLogger("deployer")
 
 
 class FlowStatus(IntEnum):
@@ -197,7 +201,7 @@ class InputPort(Port):
 
 
 def connect(a: Port, b: Port, policy: ConnPolicy | None = None) -> Channel:
-    """Connect an output and an input port (either order); check type and vector size."""
+    """Connect an output and an input port (either order); check the type (sizes: a warning)."""
     policy = policy or ConnPolicy()
     if isinstance(a, InputPort) and isinstance(b, OutputPort):
         a, b = b, a
@@ -227,16 +231,21 @@ def _rewired(ch: Channel) -> None:
 
 
 def check_compatible(out: OutputPort, inp: InputPort) -> None:
-    """Raise ConnectionError_ unless the two ports carry the same type and vector size."""
+    """Raise ConnectionError_ unless the two ports carry the same type.
+
+    Vector sizes are data, as in RTT: ports of different declared sizes are connected
+    with a warning, and the reader applies the library's size rule (core/samples.py).
+    """
     if out.type != inp.type:
         raise ConnectionError_(
             f"cannot connect {out.full_name} ({out.type}) to {inp.full_name} ({inp.type}): types differ")
     if lookup_type(out.type).sized:
         so, si = out.size, inp.size
         if so is not None and si is not None and so != si:
-            raise ConnectionError_(
-                f"cannot connect {out.full_name} to {inp.full_name}: vector sizes differ "
-                f"({so} vs {si})")
+            rule = RULE_SHORT if so < si else RULE_LONG
+            log.warning("connecting %s (%d elements) to %s (%d elements): the sizes differ; RTT "
+                        "checks only the type, so they are connected, and at %s %s",
+                        out.full_name, so, inp.full_name, si, inp.full_name, rule)
 
 
 @dataclass

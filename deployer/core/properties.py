@@ -1,6 +1,8 @@
 """Properties: typed configuration values of a component, declared once on the class."""
 from __future__ import annotations
 
+import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -80,6 +82,18 @@ class Property:
     ``Property("array", [1.0], "gain per element", unit="-")`` as a class attribute makes
     ``self.<attr>`` a plain instance attribute holding the coerced value, and exposes it to
     scripts under ``name`` (default: the attribute name) and any ``aliases``.
+
+    The declaration also says what a valid value is, checked by the core before every
+    start and on every write while the component runs (a refused write keeps the old
+    value and fails the statement that made it):
+
+    - ``size``: the name of the component attribute (usually another property) whose
+      value the number of entries must equal;
+    - ``finite``: every number finite (default for double and array properties);
+    - ``min``/``max``: bounds on every number (inclusive), ``positive``: every number > 0;
+    - ``check(component, value)``: any other rule, returning what is wrong or None;
+    - ``structural``: the value shapes the component's ports or state at configure, so
+      it cannot change while the component runs (stop, set, configure again).
     """
     type: str
     default: Any = None
@@ -88,10 +102,19 @@ class Property:
     name: str = ""
     aliases: tuple[str, ...] = ()
     attr: str = ""
+    size: str | None = None
+    finite: bool | None = None
+    min: float | None = None
+    max: float | None = None
+    positive: bool = False
+    check: Callable[[Any, Any], str | None] | None = None
+    structural: bool = False
 
     def __post_init__(self) -> None:
         if self.type not in PROPERTY_TYPES:
             raise ValueError(f"unknown property type {self.type!r}; one of {PROPERTY_TYPES}")
+        if self.finite is None:
+            self.finite = self.type in ("double", "array")
 
     def __set_name__(self, owner: type, attr: str) -> None:
         self.attr = attr
@@ -104,6 +127,51 @@ class Property:
             return {"double": 0.0, "int": 0, "uint": 0, "bool": False, "string": "",
                     "array": np.zeros(0), "strings": [], "ints": []}[self.type]
         return coerce(self.type, self.default, f"default of property '{self.name}'")
+
+    def problem(self, owner: Any, value: Any) -> str | None:
+        """What is wrong with ``value`` (coerced) for this property of ``owner``, or None."""
+        if self.size is not None:
+            n = getattr(owner, self.size, None)
+            if isinstance(n, (int, np.integer)) and not isinstance(n, bool) and len(value) != n:
+                return f"has {_entries(len(value))} ({_show(value)}), {self.size} is {n}"
+        numbers = _numbers(self.type, value)
+        for i, v in numbers:
+            where = f"[{i}]" if i is not None else ""
+            if self.finite and not math.isfinite(v):
+                return f"{where} = {v:g} is not a finite number"
+            if self.positive and not v > 0:
+                return f"{where} = {v:g} must be positive"
+            if self.min is not None and not v >= self.min:
+                return f"{where} = {v:g} must be at least {self.min:g}"
+            if self.max is not None and not v <= self.max:
+                return f"{where} = {v:g} must be at most {self.max:g}"
+        if self.check is not None:
+            return self.check(owner, value)
+        return None
+
+
+def _numbers(type_name: str, value: Any) -> list[tuple[int | None, float]]:
+    if type_name in ("double", "int", "uint"):
+        return [(None, float(value))]
+    if type_name in ("array", "ints"):
+        return [(i, float(v)) for i, v in enumerate(np.asarray(value).tolist())]
+    return []
+
+
+def joined(what: str, problem: str) -> str:
+    """``what`` and a ``Property.problem``: ``property G.gain[1] = nan is not ...``."""
+    return what + ("" if problem.startswith("[") else " ") + problem
+
+
+def _entries(k: int) -> str:
+    return f"{k} entr{'y' if k == 1 else 'ies'}"
+
+
+def _show(v: Any) -> str:
+    items = list(np.asarray(v).tolist()) if not isinstance(v, list) else v
+    text = ", ".join(f"{x:g}" if isinstance(x, float) else repr(x) if isinstance(x, str) else str(x)
+                     for x in items[:6])
+    return "[" + text + (", ..." if len(items) > 6 else "") + "]"
 
 
 class PropertySlot:
@@ -125,14 +193,45 @@ class PropertySlot:
         return getattr(self.owner, self.decl.attr)
 
     def set(self, value: Any) -> None:
-        """Coerce and store ``value``; raise PropertyTypeError with the expected type."""
+        """Coerce and store ``value``; raise PropertyTypeError with the expected type, or,
+        on a running component, when the value breaks the declaration (the old value stays)."""
         what = f"property {self.owner.name}.{self.name}"
         pinned = getattr(self.owner, "pinned", None)
         if pinned and self.name in pinned:
             value = pinned[self.name]  # a command-line --set wins over the scripts
-        setattr(self.owner, self.decl.attr, coerce(self.decl.type, value, what))
+        value = coerce(self.decl.type, value, what)
+        if getattr(self.owner, "is_running", False):
+            self._check_running(value, what)
+        setattr(self.owner, self.decl.attr, value)
+
+    def _check_running(self, value: Any, what: str) -> None:
+        if self.decl.structural:
+            if _same(value, self.get()):
+                return
+            raise PropertyTypeError(f"{what} cannot change while {self.owner.name} runs: it shapes "
+                                    "the component at configure (stop it, set it, configure again)")
+        problem = self.decl.problem(self.owner, value)
+        if problem:
+            old = self.get()
+            raise PropertyTypeError(f"{joined(what, problem)}: refused while {self.owner.name} runs; "
+                                    f"it stays {_show(old) if _is_seq(old) else repr(old)}")
+
+    def check(self) -> str | None:
+        """What is wrong with the current value (``property X.p ...``), or None."""
+        problem = self.decl.problem(self.owner, self.get())
+        return joined(f"property {self.name}", problem) if problem else None
 
     def pin(self, value: Any) -> None:
         """Set ``value`` and keep it: later writes (from scripts) are replaced by it."""
         self.owner.pinned[self.name] = coerce(self.decl.type, value, f"property {self.owner.name}.{self.name}")
         self.set(value)
+
+
+def _is_seq(v: Any) -> bool:
+    return isinstance(v, (list, tuple, np.ndarray))
+
+
+def _same(a: Any, b: Any) -> bool:
+    if _is_seq(a) or _is_seq(b):
+        return _is_seq(a) and _is_seq(b) and len(a) == len(b) and all(x == y for x, y in zip(list(a), list(b)))
+    return bool(a == b)

@@ -49,9 +49,10 @@ class Service:
         return port
 
     def add_property(self, name: str, type_name: str, default: Any = None, doc: str = "",
-                     unit: str = "", attr: str = "") -> PropertySlot:
-        """Create a property at run time; its value lives in ``component.<attr or name>``."""
-        decl = Property(type_name, default, doc, unit, name=name)
+                     unit: str = "", attr: str = "", **rules: Any) -> PropertySlot:
+        """Create a property at run time; its value lives in ``component.<attr or name>``.
+        ``rules`` are Property's validity rules (``size``, ``finite``, ``min`` ...)."""
+        decl = Property(type_name, default, doc, unit, name=name, **rules)
         decl.attr = attr or name
         setattr(self.component, decl.attr, decl.initial())
         slot = PropertySlot(self.component, decl, name)

@@ -101,36 +101,60 @@ def _count(n: Any, what: str) -> int:
     return int(n)
 
 
-def make_array(*args: Any) -> np.ndarray:
-    """``array()``, ``array(n)`` (n zeros), ``array(n, v)`` (n copies of v, as RTT),
-    ``array(OTHER)`` (a copy), ``array(a, b, ...)`` (those values)."""
+def _construct(kind: str, element: Any, args: tuple[Any, ...], empty: Any) -> list[Any] | None:
+    """RTT's order for a sequence constructor: the values themselves when every argument
+    already is an ``element`` (no conversion), else ``(size)``, else ``(size, value)``;
+    None when none of the three fits. So ``ints(3)`` is ``[3]`` but ``array(3)`` is three
+    zeros (3 is an int, not a double), and ``strings(2)`` two empty strings."""
+    if args and all(element(a) for a in args):
+        return list(args)
     if len(args) == 1 and is_int(args[0]):
-        return np.zeros(_count(args[0], "array(n)"))
-    if len(args) == 2 and is_int(args[0]) and is_number(args[1]):
-        return np.full(_count(args[0], "array(n, value)"), float(args[1]))
+        return [empty] * _count(args[0], f"{kind}(size)")
+    if len(args) == 2 and is_int(args[0]) and (element(args[1]) or (kind == "array" and is_number(args[1]))):
+        return [args[1]] * _count(args[0], f"{kind}(size, value)")
+    return None
+
+
+def _is_double(v: Any) -> bool:
+    return isinstance(v, (float, np.floating))
+
+
+def make_array(*args: Any) -> np.ndarray:
+    """``array(a, b, ...)`` (doubles: those values), ``array(n)`` (an int: n zeros),
+    ``array(n, v)`` (n copies of v), ``array(OTHER)`` (a copy), ``array()``; ints where
+    doubles are expected (``array(1, 2, 3)``) are taken as the values, the one reading."""
     if len(args) == 1 and isinstance(args[0], (np.ndarray, list, tuple)):
         return convert("array", args[0], "array(other)")
+    made = _construct("array", _is_double, args, 0.0)
+    if made is not None:
+        return np.array(made, dtype=float)
     if not all(is_number(a) for a in args):
         bad = next(a for a in args if not is_number(a))
-        raise PropertyTypeError(f"array(...) expects numbers, got {describe(bad)}")
+        raise PropertyTypeError(f"array(...) expects doubles, a size, or a size and a double; "
+                                f"got {describe(bad)}")
     return np.array([float(a) for a in args], dtype=float)
 
 
 def make_ints(*args: Any) -> list[int]:
-    """``ints(n)`` (n zeros, as RTT), ``ints(OTHER)`` (a copy), ``ints(a, b, ...)``."""
-    if len(args) == 1 and is_int(args[0]):
-        return [0] * _count(args[0], "ints(n)")
+    """``ints(a, b, ...)``: those ints, so ``ints(3)`` is ``[3]`` and ``ints(2, 5)`` is
+    ``[2, 5]`` (the values come first, as in RTT); ``ints(OTHER)`` copies; ``ints()`` is
+    empty; whole doubles (``ints(2.0)``) are taken as the values."""
     if len(args) == 1 and isinstance(args[0], (np.ndarray, list, tuple)):
         return convert("ints", args[0], "ints(other)")
+    made = _construct("ints", is_int, args, 0)
+    if made is not None:
+        return [_check_int(int(v)) for v in made]
     return convert("ints", list(args), "ints(...)")
 
 
 def make_strings(*args: Any) -> list[str]:
-    """``strings(n)`` (n empty strings), ``strings(OTHER)`` (a copy), ``strings("a", ...)``."""
-    if len(args) == 1 and is_int(args[0]):
-        return [""] * _count(args[0], "strings(n)")
+    """``strings("a", ...)`` (those values), ``strings(n)`` (n empty strings),
+    ``strings(n, "s")`` (n copies), ``strings(OTHER)`` (a copy), ``strings()``."""
     if len(args) == 1 and isinstance(args[0], (list, tuple)):
         return convert("strings", args[0], "strings(other)")
+    made = _construct("strings", lambda v: isinstance(v, str), args, "")
+    if made is not None:
+        return made
     return convert("strings", list(args), "strings(...)")
 
 

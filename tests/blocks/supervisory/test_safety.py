@@ -56,7 +56,7 @@ def test_additional_safeties_make_bool_inputs_at_configure():
 
 
 @pytest.mark.parametrize("change, words", [
-    ({"maxJointErrors": [1.0]}, ["maxJointErrors", "1 entries", "Nj is 2"]),
+    ({"maxJointErrors": [1.0]}, ["maxJointErrors", "1 entry", "Nj is 2"]),
     ({"motorSaturations": [1.0, 2.0, 3.0]}, ["motorSaturations", "3 entries", "Nm is 2"]),
     ({"maxConSatTime": -1.0}, ["maxConSatTime", "-1"]),
     ({"maxJointErrors": [1.0, -0.5]}, ["maxJointErrors", "-0.5"]),
@@ -148,13 +148,27 @@ def test_nan_or_inf_trips_at_once(e, u):
 
 
 @pytest.mark.parametrize("e, u, port", [([0.0], OK_U, "jointErrors"),
-                                        (OK_E, [0.0, 0.0, 0.0], "controlEffort")])
-def test_wrong_vector_size_trips_and_is_logged(caplog, e, u, port):
+                                        (OK_E, [0.0], "controlEffort")])
+def test_fewer_elements_than_checked_trip_and_say_so(caplog, e, u, port):
     h = make()
     with caplog.at_level(logging.ERROR, logger="deployer"):
         assert tick(h, e, u) == (False, True)
     assert h.comp.state == State.Running
+    assert h.comp.trip_reason == f"{port} delivered 1 values, fewer than {'Nj' if port == 'jointErrors' else 'Nm'} = 2"
     assert any(port in r.message and "uut" in r.message for r in caplog.records)
+
+
+def test_extra_elements_are_not_checked_and_reported_once(caplog):
+    # SERGIO's base: a 4-channel error filter feeds a Safety with Nj = 3 (interface page)
+    h = make()
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        for _ in range(5):
+            assert tick(h, [0.1, 0.1, 99.0, math.nan], [10.0, 10.0, 5000.0]) == (True, False)
+    said = [r.getMessage() for r in caplog.records if "extra elements are ignored" in r.getMessage()]
+    assert len(said) == 2
+    assert any("jointErrors received 4 values where 2 are expected" in m for m in said)
+    assert any("controlEffort received 3 values where 2 are expected" in m for m in said)
+    assert tick(h, [0.1, 0.1, 0.0], [math.nan, 0.0, 0.0]) == (False, True)   # the checked ones are
 
 
 def test_additional_safety_enables_once_true_and_then_trips_on_false():
@@ -253,15 +267,25 @@ class Model:
         self.counts = [0, 0]
         self.since = [None, None]
         self.armed = set()
+        self.last, self.period = {}, {}    # per input: last arrival, shortest interval
+
+    def arrive(self, name, t):
+        if name in self.last and t > self.last[name]:
+            self.period[name] = min(self.period.get(name, math.inf), t - self.last[name])
+        self.last[name] = t
 
     def step(self, t, e, u, extra):
+        for name, v in (("extra", extra.get("extra")), ("jointErrors", e), ("controlEffort", u)):
+            if v is not None:
+                self.arrive(name, t)
         for n, v in extra.items():
             if v is True:
                 self.armed.add(n)
             elif v is False and n in self.armed:
                 self.tripped = True
-        if e is not None:
+        if e is not None:   # fewer than 2 elements trip; more: the first 2 are checked
             self.seen_e = True
+            e = e[:2]
             if len(e) != 2 or not all(math.isfinite(x) for x in e):
                 self.tripped = True
             else:
@@ -271,6 +295,7 @@ class Model:
                         self.tripped = True
         if u is not None:
             self.seen_u = True
+            u = u[:2]
             if len(u) != 2 or not all(math.isfinite(x) for x in u):
                 self.tripped = True
             else:
@@ -282,6 +307,8 @@ class Model:
                             self.tripped = True
                     else:
                         self.since[i] = None
+        if not self.tripped:   # stale: silent for more than 10 of its periods
+            self.tripped = any(t - self.last[n] > 10 * p + 1e-9 for n, p in self.period.items())
         ready = self.seen_e and self.seen_u and self.armed == set(self.extras)
         return ready and not self.tripped, self.tripped
 
@@ -343,3 +370,47 @@ def test_random_streams_trip_exactly_when_the_rules_say(segments, prefix):
             assert h.output("enable") is False     # once tripped, disabled until a start
         if h.comp.trip_reason:
             event(h.comp.trip_reason.split(" ")[0] + " " + h.comp.trip_reason.split(" ")[1])
+
+
+# -- stale inputs ---------------------------------------------------------------------------
+def test_an_event_driven_safety_wakes_itself_and_trips_when_its_inputs_stop():
+    """The run-away of issue 14: a component upstream stops writing, so the event-driven
+    Safety is never triggered again. It wakes itself and trips 10 periods later."""
+    h = make(period=0.0)
+    for _ in range(20):
+        assert tick(h, OK_E, OK_U) == (True, False)
+    t_stop = h.engine.now()
+    for k in range(1, 20):
+        h.step()
+        if h.output("enable") is False:
+            break
+    assert h.output("error") is True and k == 11      # silent for 11 ms > 10 periods of 1 ms
+    assert h.comp.trip_reason.startswith("no new jointErrors for 0.011 s (its period is 0.001 s")
+    assert h.engine.now() - t_stop <= 0.0125
+
+
+@pytest.mark.parametrize("lost", [1, 3, 4, 10])
+def test_a_few_lost_frames_do_not_trip(lost):
+    h = make(period=0.0)
+    for _ in range(10):
+        assert tick(h, OK_E, OK_U) == (True, False)
+    h.step(lost)                                        # the bus skipped every slave's update
+    assert tick(h, OK_E, OK_U) == (True, False)
+
+
+def test_an_input_that_delivered_once_has_no_period_and_is_not_stale():
+    # e.g. a flag written once after an initialisation
+    h = make(extras=("init",), period=0.001)
+    tick(h, OK_E, OK_U, init=True)
+    for _ in range(50):
+        assert tick(h, OK_E, OK_U) == (True, False)
+
+
+def test_a_restart_forgets_the_periods():
+    h = make(period=0.0)
+    for _ in range(5):
+        tick(h, OK_E, OK_U)
+    h.comp.stop()
+    h.step(30)
+    assert h.comp.start()
+    assert tick(h, OK_E, OK_U) == (True, False)

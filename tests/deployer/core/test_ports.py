@@ -75,10 +75,19 @@ def test_type_mismatch_is_refused_at_connect():
         connect(out, inp)
 
 
-def test_vector_size_mismatch_is_refused_at_connect():
-    out, inp = pair(in_size=3, out_size=4)
-    with pytest.raises(ConnectionError_, match=r"vector sizes differ \(4 vs 3\)"):
+@pytest.mark.parametrize("out_size, in_size, rule", [
+    (3, 4, "the missing elements read as 0"),     # SERGIO: jointErrors (3) -> a 4-channel filter
+    (4, 3, "the extra elements are ignored"),     # and its 4 elements -> a Safety with Nj = 3
+])
+def test_vector_sizes_are_data_a_mismatch_connects_with_one_warning(caplog, out_size, in_size, rule):
+    out, inp = pair(in_size=in_size, out_size=out_size)
+    with caplog.at_level("WARNING", logger="deployer"):
         connect(out, inp)
+    assert inp.connected()
+    [record] = [r for r in caplog.records if "sizes differ" in r.getMessage()]
+    text = record.getMessage()
+    assert f"a.out ({out_size} elements) to b.in ({in_size} elements)" in text
+    assert "RTT checks only the type" in text and rule in text
 
 
 def test_size_from_property():

@@ -129,7 +129,7 @@ def test_false_result_of_the_last_console_statement_is_a_value(run, interp):
     ('var ConnPolicy cp\ncp.size = "x"', 2, 1, "field cp.size expects int, got string 'x'"),
     ("ConnPolicy(1)", 1, 1, "ConnPolicy() takes no arguments"),
     ("var int i = 0\ni()", 2, 1, "i is int 0, not an operation"),
-    ("array(1.0, \"x\")", 1, 1, "array(...) expects numbers, got string 'x'"),
+    ("array(1.0, \"x\")", 1, 1, "array(...) expects doubles, a size, or a size and a double; got string 'x'"),
     ("var int i = 9223372036854775807\ni = i + 1", 2, 7, "integer overflow"),
 ])
 def test_runtime_errors_are_located(fails, text, line, col, message):

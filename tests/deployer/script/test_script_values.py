@@ -29,14 +29,39 @@ def test_array_constructors_follow_rtt():
 
 def test_ints_and_strings_constructors():
     assert values.make_ints(1, 2) == [1, 2]
-    assert values.make_ints(3) == [0, 0, 0]
     assert values.make_ints([4, 5]) == [4, 5]
     assert values.make_strings("a", "b") == ["a", "b"]
     assert values.make_strings(2) == ["", ""]
+    assert values.make_strings(2, "x") == ["x", "x"]
     with pytest.raises(PropertyTypeError):
         values.make_ints(1.5, 2)
     with pytest.raises(PropertyTypeError):
         values.make_strings("a", 1)
+
+
+# the interface page's rule, with the real scripts' uses: values first (no conversion),
+# then (size), then (size, value)
+@pytest.mark.parametrize("text, expected", [
+    ("ints(3)", [3]),                       # refinport_sizes = ints (3): one port of size 3
+    ("ints (3)", [3]),
+    ("ints(2)", [2]),                       # orders = ints(2): one polynomial of order 2
+    ("ints(1)", [1]),                       # smaller = ints(1): "smaller than", not empty
+    ("ints(1, 1, 1, 1)", [1, 1, 1, 1]),
+    ("ints(2, 5)", [2, 5]),
+    ("ints()", []),
+    ("array(1.0)", [1.0]),                  # input_sizes = array(1.0)
+    ("array(3)", [0.0, 0.0, 0.0]),          # 3 is an int, not a double: the size
+    ("array(3, 2.0)", [2.0, 2.0, 2.0]),
+    ("array(3.0, 3.0, 4.0)", [3.0, 3.0, 4.0]),
+    ("strings(2)", ["", ""]),
+    ('strings("WeakIntegrator")', ["WeakIntegrator"]),
+])
+def test_sequence_constructors_try_values_then_size_then_size_and_value(text, expected):
+    from deployer.deployment import Deployer
+    from deployer.script.interpreter import Interpreter
+    got = Interpreter(Deployer()).eval_statement(text)
+    assert list(np.asarray(got).tolist()) == expected
+    assert type(got) is (np.ndarray if text.startswith("array") else list)
 
 
 def test_conn_policy_constructor_and_constants():
