@@ -23,7 +23,7 @@ CMD_RESTART, CMD_HOMING, CMD_START, CMD_STOP, CMD_RESET = 0, 21, 22, 23, 24
 COMMANDS = {CMD_RESTART: "RESTART", CMD_HOMING: "HOMING", CMD_START: "START",
             CMD_STOP: "STOP", CMD_RESET: "RESET"}
 BUTTONS = ("Wireless", "Wired", "Reset", "Endswitch")
-#: No change of the ``serialRunning`` counter for this long reports the bus as down.
+#: No new sample on ``serialRunning`` for this long reports the bus as down.
 HEARTBEAT_TIMEOUT_S = 1.0
 #: diagnostic_msgs/DiagnosticStatus levels for the bus and button entries.
 DIAG_OK, DIAG_ERROR = 0, 2
@@ -74,8 +74,11 @@ class Supervisor(TaskContext):
     any ``ebutton<Name>`` (pressed) sends every Operational or Homing part to Idle; when
     every button is released again, the parts that were Operational at the press and
     are still Idle go back to Operational. ``rosetherCATenabled`` false sends every part
-    Idle (no restore); ``rosshutdown`` true does too and ends the run. No change of the
-    ``serialRunning`` counter for 1 s reports the bus as down in ``hardware_status``.
+    Idle (no restore); ``rosshutdown`` true does too and ends the run. No new sample on
+    ``serialRunning`` for 1 s reports the bus as down in ``hardware_status``: the heartbeat
+    is new data arriving, not a changing value (SERGIO wires it to a wheel encoder, which
+    stands still whenever the robot does; the master writes every slave's process data every
+    cycle, and none in a cycle whose frame was lost, or once it stopped).
     """
 
     ebuttonorder = Property("strings", [], "emergency buttons, each one of Wireless, Wired, "
@@ -84,7 +87,8 @@ class Supervisor(TaskContext):
 
     rosshutdown = Input("std_msgs/Bool", doc="true: every part Idle, then the run ends")
     rosetherCATenabled = Input("std_msgs/Bool", doc="false: every part Idle (an operator's disable)")
-    serialRunning = Input("EncoderMsg", doc="bus heartbeat: a counter that changes every cycle")
+    serialRunning = Input("EncoderMsg", doc="bus heartbeat: any slave output the master writes every "
+                          "cycle (a new sample, whatever its value)")
     dashboardCmd = Input("doubles", size=2, doc="[part number, command]: RESTART 0, HOMING 21, "
                          "START 22, STOP 23, RESET 24; part 0 addresses every part")
     hardware_status = Output("diagnostic_msgs/DiagnosticArray",
@@ -102,7 +106,6 @@ class Supervisor(TaskContext):
         self._button_ports: dict[str, Any] = {}
         self._pressed: dict[str, bool] = {}
         self._restore: set[str] = set()
-        self._hb_value: int | None = None
         self._hb_time = 0.0
         self._bus_down = False
         self._always_failed: set[str] = set()
@@ -125,7 +128,6 @@ class Supervisor(TaskContext):
     def start_hook(self) -> bool:
         self._pressed = {b: False for b in self.ebuttonorder}
         self._restore = set()
-        self._hb_value = None
         self._hb_time = self.time()
         self._bus_down = False
         self._always_failed = set()
@@ -200,12 +202,9 @@ class Supervisor(TaskContext):
     def _read_heartbeat(self, now: float) -> None:
         if not self.serialRunning.connected():
             return
-        status, msg = self.serialRunning.read()
+        status, _ = self.serialRunning.read()
         if status == NewData:
-            value = getattr(msg, "value", msg)
-            if value != self._hb_value:
-                self._hb_value = value
-                self._hb_time = now
+            self._hb_time = now
         down = now - self._hb_time >= HEARTBEAT_TIMEOUT_S - 1e-9
         if down != self._bus_down:
             self._bus_down = down
@@ -243,7 +242,7 @@ class Supervisor(TaskContext):
 
     @property
     def bus_down(self) -> bool:
-        """True while the heartbeat has not changed for HEARTBEAT_TIMEOUT_S."""
+        """True while no heartbeat sample arrived for HEARTBEAT_TIMEOUT_S."""
         return self._bus_down
 
     def _dashboard(self, cmd: Any) -> None:

@@ -1,12 +1,13 @@
 """Streaming CSV recording of port samples: the reporter behind ``--record``.
 
-Rows go straight to a buffered file, so a one-hour run costs no memory; the header is
-fixed once every recorded port has produced a sample (rows before that are held and
-padded with NaN). ``flush`` is safe to call at any time: on a failure, a safety trip
-or Ctrl-C the file holds everything up to the last completed tick. Every open log is
-pushed to disk when the runtime logs an error (a component failed, a safety tripped)
-and when the interpreter exits, so a process that dies after a fault keeps the samples
-before it.
+Rows go straight to a buffered file, so a one-hour run costs no memory. The columns
+come from the recorded ports' declared types and sizes, so a port that writes late
+reads NaN until it does; only a port whose size shows at its first write holds the
+header back, for a bounded number of rows. ``flush`` is safe to call at any time: on a
+failure, a safety trip or Ctrl-C the file holds everything up to the last completed
+tick. Every open log is pushed to disk when the runtime logs an error (a component
+failed, a safety tripped) and when the interpreter exits, so a process that dies after
+a fault keeps the samples before it.
 """
 from __future__ import annotations
 
@@ -15,13 +16,18 @@ import csv
 import logging
 import math
 import weakref
+from dataclasses import fields, is_dataclass
 from pathlib import Path
 from typing import IO, Any
 
+import numpy as np
+
 from .ports import InputPort, Port
-from .types import flatten
+from .types import flatten, lookup_type
 
 _HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
+
+log = logging.getLogger("deployer")
 
 _OPEN: weakref.WeakSet = weakref.WeakSet()   # every CsvLog not closed yet
 _hooked = False
@@ -81,6 +87,15 @@ class CsvLog:
             return
         row = dict(values)
         self._write(t, row)
+
+    def set_columns(self, columns: list[str]) -> None:
+        """Fix the header now (rows held by ``add`` are written under it)."""
+        if self.columns is None and self._file is not None:
+            self.columns = list(columns)
+            self._writer.writerow(["time", *self.columns])
+            held, self._held = self._held, []
+            for t, row in held:
+                self._write(t, row)
 
     def add_values(self, t: float, numbers: Any) -> None:
         """Append a row of numbers in column order (the fast path, once the header is fixed)."""
@@ -145,33 +160,107 @@ def port_sample(port: Port) -> Any:
     return port.last  # type: ignore[attr-defined]
 
 
-class Reporter:
-    """Sample a set of ports every ``every`` ticks into a CSV log (columns ``Comp.port[i]``)."""
+def declared_columns(port: Port) -> list[str] | None:
+    """The CSV columns of a port from its declared type and size: one for a bool or a
+    number, ``[i]`` per element of a sized vector, one per field of a message whose
+    fields all have a fixed size; None when a size is known only at the first write (an
+    unsized vector, a message with a list such as AnalogMsg.values)."""
+    name = port.full_name
+    info = lookup_type(port.type)
+    if info.name == "doubles":
+        n = port.size
+        return None if n is None else [f"{name}[{i}]" for i in range(n)]
+    example = info.default()
+    if _has_sequence(example):
+        return None
+    return [c for c, _ in flatten(name, example)]
 
-    def __init__(self, path: str | Path, ports: list[Port], every: int = 1) -> None:
+
+def _has_sequence(value: Any) -> bool:
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return True
+    if is_dataclass(value):
+        return any(_has_sequence(getattr(value, f.name)) for f in fields(value))
+    return False
+
+
+class Reporter:
+    """Sample a set of ports every ``every`` ticks into a CSV log (columns ``Comp.port[i]``).
+
+    The columns come from the declared types and sizes (``declared_columns``): a port
+    reads NaN until it writes, so a port that writes late (a Safety whose part starts
+    later) still has its columns. Where a size is known only at the first write, rows are
+    held until every such port wrote, for at most ``hold`` rows; a port that has not
+    written by then is named in a warning as not recorded. No requested port is dropped
+    without a message, and a sample larger than its columns is said once.
+    """
+
+    def __init__(self, path: str | Path, ports: list[Port], every: int = 1, hold: int = _HOLD_LIMIT) -> None:
         self.log = CsvLog(path)
         self.ports = ports
         self.every = max(1, every)
+        self.hold = hold
         self._count = 0
+        self._columns: list[list[str] | None] = [declared_columns(p) for p in ports]
+        self._held: list[tuple[float, list[Any]]] = []
+        self._fixed = False
+        self._said: set[str] = set()
+        #: Ports named as not recorded (no columns: they had not written within ``hold`` rows).
+        self.not_recorded: list[str] = []
 
     def sample(self, t: float) -> None:
         """Engine tick hook: record one row every ``every`` ticks."""
         self._count += 1
         if (self._count - 1) % self.every:
             return
-        values: list[tuple[str, float]] = []
-        complete = True
-        for p in self.ports:
-            s = port_sample(p)
-            if s is None and p.type == "doubles" and p.size:
-                # the columns are known from the declared size: no need to hold rows back
-                values.extend((f"{p.full_name}[{i}]", math.nan) for i in range(p.size))
-            elif s is None:
-                complete = False
-            else:
-                values.extend(flatten(p.full_name, s))
-        self.log.add(t, values, complete)
+        samples = [port_sample(p) for p in self.ports]
+        if not self._fixed:
+            for i, s in enumerate(samples):
+                if self._columns[i] is None and s is not None:
+                    self._columns[i] = [c for c, _ in flatten(self.ports[i].full_name, s)]
+            self._held.append((t, samples))
+            if all(c is not None for c in self._columns) or len(self._held) >= self.hold:
+                self._fix()
+            return
+        self._write(t, samples)
+
+    def _fix(self) -> None:
+        missing = [p.full_name for p, c in zip(self.ports, self._columns) if c is None]
+        if missing:
+            self.not_recorded = missing
+            log.warning("not recorded in %s: %s: the size of each is known only when it writes, "
+                        "and none had written after %d rows", self.log.path, ", ".join(missing),
+                        len(self._held))
+        self.log.set_columns([c for cols in self._columns if cols for c in cols])
+        self._fixed = True
+        held, self._held = self._held, []
+        for t, samples in held:
+            self._write(t, samples)
+
+    def _write(self, t: float, samples: list[Any]) -> None:
+        row: list[float] = []
+        for port, cols, s in zip(self.ports, self._columns, samples):
+            if not cols:
+                continue
+            if s is None:
+                row += [math.nan] * len(cols)
+                continue
+            values = [v for _, v in flatten(port.full_name, s)]
+            if len(values) != len(cols):
+                self._mismatch(port, len(values), len(cols))
+                values = (values + [math.nan] * len(cols))[:len(cols)]
+            row += values
+        self.log.add_values(t, row)
+
+    def _mismatch(self, port: Port, got: int, n: int) -> None:
+        if port.full_name not in self._said:
+            self._said.add(port.full_name)
+            log.warning("recording %s: a sample of %d values where its %d columns are (%s): "
+                        "the columns stay, %s", port.full_name, got, n, self.log.path,
+                        "extra values are not recorded" if got > n else "the missing ones are NaN")
 
     def close(self) -> None:
-        """Flush and close."""
+        """Fix the header if still waiting (naming what is not recorded), flush and close."""
+        if not self._fixed:
+            self._fix()
         self.log.close()

@@ -376,19 +376,19 @@ def test_stopping_the_supervisor_stops_part_peers_but_keeps_errors():
 
 
 # -- heartbeat and status ---------------------------------------------------------------------
-def test_no_heartbeat_change_for_one_second_reports_the_bus_down():
+def test_the_heartbeat_is_new_data_not_a_changing_value():
+    """SERGIO wires serialRunning to a wheel encoder, which stands still with the robot:
+    the same value arriving every cycle is a live bus."""
     r = Rig()
-    for k in range(50):
-        r.h.feed("serialRunning", EncoderMsg(value=k))
-        r.h.step()
-    assert r.bus() == "running"
-    for _ in range(99):                     # the same value keeps coming: no change
+    for _ in range(300):                    # 3 s of a robot standing still
         r.h.feed("serialRunning", EncoderMsg(value=49))
         r.h.step()
     assert r.bus() == "running" and not r.sup.bus_down
-    r.h.step()                              # 1 s after the last change
+    r.h.step(99)                            # then nothing arrives: a lost bus
+    assert r.bus() == "running"
+    r.h.step()                              # 1 s after the last sample
     assert r.bus() == "down" and r.sup.bus_down
-    r.h.feed("serialRunning", EncoderMsg(value=50))
+    r.h.feed("serialRunning", EncoderMsg(value=49))
     r.h.step()
     assert r.bus() == "running"
 
@@ -460,8 +460,7 @@ class SupervisorMachine(RuleBasedStateMachine):
         self.pressed = set()
         self.restore = set()
         self.beat = 0
-        self.seen = None          # the last counter value the supervisor received
-        self.last_change = 0.0    # the start counts as a change
+        self.last_change = 0.0    # the start counts as a sign of life
         self.last_update = None
 
     # model ------------------------------------------------------------------------------
@@ -585,9 +584,7 @@ class SupervisorMachine(RuleBasedStateMachine):
         self.step()
 
     def beat_once(self):
-        if self.beat != self.seen:   # the first value after start is a sign of life too
-            self.seen = self.beat
-            self.last_change = self.r.h.engine.now()
+        self.last_change = self.r.h.engine.now()   # any new sample is a sign of life
         self.r.h.feed("serialRunning", EncoderMsg(value=self.beat))
         self.step()
 
@@ -596,9 +593,9 @@ class SupervisorMachine(RuleBasedStateMachine):
         self.beat += 1
         self.beat_once()
 
-    @rule(n=st.sampled_from([1, 30, 99]))
-    def heartbeat_stuck(self, n):
-        for _ in range(n):   # the counter arrives but does not change: no heartbeat
+    @rule(n=st.sampled_from([1, 30, 99, 150]))
+    def standing_still(self, n):
+        for _ in range(n):   # the encoder's value arrives but does not change: still alive
             self.beat_once()
 
     @rule(n=st.sampled_from([1, 7, 40, 99, 101]))

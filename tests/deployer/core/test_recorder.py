@@ -4,7 +4,7 @@ import csv
 import numpy as np
 
 from deployer.core import Activity, Engine, TaskContext, connect
-from deployer.core.msgs import Twist, Vector3
+from deployer.core.msgs import AnalogMsg, Twist, Vector3
 from deployer.core.recorder import Reporter
 from runtime_parts import Counter, Scale
 
@@ -86,3 +86,49 @@ def test_tracing_component_streams_and_names_sources(tmp_path):
     data = rows(tmp_path / "trace.csv")
     assert data[0] == ["time", "driver.feed_in1[0]", "driver.feed_in1[1]", "driver.feed_in2[0]"]
     assert [float(v) for v in data[3]] == [0.002, 2.0, -2.0, 20.0]
+
+
+class LateWriter(TaskContext):
+    """A Safety-like component: a bool and an analog message, written only once started."""
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.enable = self.add_output("enable", "bool")
+        self.analog = self.add_output("analog", "AnalogMsg")
+
+    def update_hook(self):
+        self.enable.write(True)
+        self.analog.write(AnalogMsg(values=np.array([1.5, 2.5])))
+
+
+def _late(tmp_path, start_after, hold=1000):
+    e = Engine()
+    c, w = e.add(Counter("c")), e.add(LateWriter("w"))
+    for comp in (c, w):
+        e.set_activity(comp, Activity(0.001)); comp.configure()
+    c.start()
+    r = Reporter(tmp_path / "log.csv", [c.out, w.enable, w.analog], hold=hold)
+    e.tick_hooks.append(r.sample)
+    e.run(start_after)
+    w.start()
+    e.run(0.003)
+    r.close()
+    return r, rows(tmp_path / "log.csv")
+
+
+def test_a_port_that_writes_late_has_its_declared_columns_and_reads_nan_until_then(tmp_path):
+    r, data = _late(tmp_path, 0.005)
+    assert data[0] == ["time", "c.out[0]", "c.out[1]", "w.enable", "w.analog.values[0]", "w.analog.values[1]"]
+    assert data[1][3:] == ["nan", "nan", "nan"]
+    assert [float(v) for v in data[-1][3:]] == [1.0, 1.5, 2.5]
+    assert len(data) == 1 + 8 and r.not_recorded == []
+
+
+def test_a_port_sized_at_its_first_write_that_never_writes_is_named(tmp_path, caplog):
+    with caplog.at_level("WARNING", logger="deployer"):
+        r, data = _late(tmp_path, 0.010, hold=5)
+    assert data[0] == ["time", "c.out[0]", "c.out[1]", "w.enable"]   # the bool is declared: kept
+    assert r.not_recorded == ["w.analog"]
+    [msg] = [m.getMessage() for m in caplog.records if "not recorded" in m.getMessage()]
+    assert "w.analog" in msg and "known only when it writes" in msg and "after 5 rows" in msg
+    assert len(data) == 1 + 13    # no row is lost while the header waited
