@@ -1,11 +1,10 @@
 """Signal::Tracing: record vector inputs to a CSV file, streaming."""
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
+from deployer.core.files import output_path
 from deployer.core.recorder import CsvLog, port_sample
 from deployer.core.types import flatten
 
@@ -21,7 +20,9 @@ class Tracing(TaskContext):
     the engine clock. Stop pushes the rows to disk and keeps the file open: a start
     after it (a supervisor restarting the part after a safety trip) appends to the same
     file instead of overwriting the log of the trip; cleanup closes it, and the next
-    start after a configure begins a new file.
+    start after a configure begins a new file. When the folder of ``filename`` does not
+    exist, the file is written in the working folder under its own name, and the component
+    says where.
     """
 
     vector_sizes = Property("array", [1.0], "size of each input vector, one entry per input")
@@ -46,11 +47,12 @@ class Tracing(TaskContext):
         self.log: CsvLog | None = None
 
     def start_hook(self) -> bool:
-        if self.log is not None and (self.log.path != Path(self.filename) or self.log.closed):
+        path = output_path(self, self.filename)
+        if self.log is not None and (self.log.path != path or self.log.closed):
             self.log.close()
             self.log = None
         if self.log is None:
-            self.log = CsvLog(self.filename)
+            self.log = CsvLog(path)
         return True
 
     def update_hook(self) -> None:

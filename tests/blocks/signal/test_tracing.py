@@ -34,3 +34,36 @@ def test_rows_are_the_repr_of_each_number_whatever_the_input_dtype(tmp_path):
     assert data[0] == ["time", "driver.feed_in1[0]", "driver.feed_in1[1]", "driver.feed_in1[2]",
                        "driver.feed_in2[0]", "driver.feed_in2[1]"]
     assert [row[1:] for row in data[1:]] == fed
+
+
+def test_a_file_in_a_missing_folder_goes_to_the_working_folder(tmp_path, monkeypatch, caplog):
+    """A robot's path (``/home/<user>/ros/data/...``) whose folder does not exist here: the
+    trace is written in the working folder under its own name, the component says where,
+    and the missing folder is not created."""
+    monkeypatch.chdir(tmp_path)
+    missing = tmp_path / "home" / "amigo" / "ros" / "data"
+    with caplog.at_level("WARNING", logger="deployer"):
+        h = Harness(Tracing, {"vector_sizes": [1.0], "filename": str(missing / "base_log.csv")},
+                    name="Log")
+        h.run({"in1": np.array([2.5])}, n=3)
+        h.comp.stop()
+    assert not missing.parent.exists()
+    with open(tmp_path / "base_log.csv", newline="") as f:
+        data = list(csv.reader(f))
+    assert [row[1] for row in data[1:]] == ["2.5"] * 3
+    said = [r.getMessage() for r in caplog.records if "base_log.csv" in r.getMessage()]
+    assert len(said) == 1, said
+    assert said[0].startswith("Log: ") and str(missing / "base_log.csv") in said[0]
+    assert str(tmp_path / "base_log.csv") in said[0]
+
+
+def test_a_relative_file_whose_folder_exists_is_used_as_it_is(tmp_path, monkeypatch, caplog):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "logs").mkdir()
+    with caplog.at_level("WARNING", logger="deployer"):
+        h = Harness(Tracing, {"vector_sizes": [1.0], "filename": "logs/trace.csv"})
+        h.run({"in1": np.array([1.0])}, n=2)
+        h.comp.stop()
+    assert len((tmp_path / "logs" / "trace.csv").read_text().splitlines()) == 3
+    assert not (tmp_path / "trace.csv").exists()
+    assert not [r for r in caplog.records if "trace.csv" in r.getMessage()]
