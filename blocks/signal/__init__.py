@@ -1,2 +1,2 @@
 """Signal recording components."""
-from . import statistics, tracing  # noqa: F401
+from . import statistics, trace_crash, tracing  # noqa: F401
