@@ -165,6 +165,11 @@ CONTRACT: dict[str, Spec] = {
         ["offset_caliphers"],
         [In("in_calipher", "AnalogMsg"), Out("out", D), Out("out_reset", D),
          Out("out_safe", "std_msgs/Bool")], types={"offset_caliphers": A}),
+    # ---- Tracing (the ports come at configure: DYNAMIC)
+    "Signal::TraceCrash": Spec(["vector_sizes", "buffersize", "filename", "Ts"],
+                               defaults={"buffersize": 16384, "filename": "data.txt", "Ts": 0.001},
+                               types={"vector_sizes": A, "buffersize": "int", "filename": "string",
+                                      "Ts": "double"}),
     # ---- SOEM (the services come at configure: test_soem_master_services)
     "soem_master::SoemMasterComponent": Spec(["ifname"], defaults={"ifname": "eth0"},
                                              types={"ifname": "string"}),
@@ -251,6 +256,9 @@ DYNAMIC: list[Dynamic] = [
     Dynamic("conversion-joint-states", "SERGIOCUSTOM::ConversionSpindleAngle",
             {"output_joint_states": True, "JointNames": ["ankle", "knee", "hip"]},
             ports=[Out("out_joints", "sensor_msgs/JointState")]),
+    Dynamic("trace-crash-inputs", "Signal::TraceCrash", {"vector_sizes": [3.0, 3.0, 4.0]},
+            ports=[EvIn("in1", D), In("in2", D, event=False), In("in3", D, event=False)],
+            absent=["in4", "in0"]),
     # Signal::Tracing is not on the page; the brief names it: vector_sizes makes in1.. (in1 triggers)
     Dynamic("tracing-inputs", "Signal::Tracing", {"vector_sizes": [2.0, 3.0]},
             ports=[EvIn("in1", D), In("in2", D)], absent=["in3"]),
