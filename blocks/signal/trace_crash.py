@@ -15,7 +15,7 @@ log = logging.getLogger("deployer")
 
 #: What a row holds in each column of an input without new data, and in unwritten rows.
 NO_DATA = -1.0
-#: The format of every number in the file (the real component's ``fprintf``).
+#: The format of every number in the file, a C printf format as the interface page gives it.
 NUMBER = "% .6e"
 
 
