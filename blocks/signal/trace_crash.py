@@ -4,12 +4,12 @@ from __future__ import annotations
 import logging
 import math
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from deployer.core import InputPort, LifecycleError, NewData, Property, TaskContext, component
 from deployer.core.files import output_path
+from deployer.core.samples import conform
 
 log = logging.getLogger("deployer")
 
@@ -97,13 +97,8 @@ class TraceCrash(TaskContext):
             status, x = port.read()
             if status != NewData:
                 ring[i] = none
-            elif type(x) is np.ndarray and x.shape == shape:
-                try:
-                    ring[i] = x
-                except (TypeError, ValueError):  # not numbers: _fit says so
-                    ring[i] = self._fit(port, x, shape[0])
             else:
-                ring[i] = self._fit(port, x, shape[0])
+                ring[i] = conform(self, port.name, x, shape[0])
         i += 1
         self._next = 0 if i == self._capacity else i
 
@@ -181,22 +176,3 @@ class TraceCrash(TaskContext):
                                  "more than this machine has") from None
         self._capacity = rows
         self._next = 0
-
-    def _fit(self, port: InputPort, sample: Any, size: int) -> np.ndarray:
-        """``sample`` as ``size`` doubles: missing elements read as 0, extra ones ignored."""
-        try:
-            x = np.asarray(sample, dtype=float).ravel()
-        except (TypeError, ValueError):
-            self.report_once(f"{port.name}:type", f"port {port.name} received a "
-                             f"{type(sample).__name__}, expected {size} doubles: stored as NaN",
-                             logging.ERROR)
-            return np.full(size, math.nan)
-        if x.size == size:
-            return x
-        self.report_once(f"{port.name}:size", f"port {port.name} received {x.size} values, "
-                         f"expected {size} (vector_sizes[{self.inputs.index(port)}]): missing "
-                         "elements read as 0, extra ones are ignored")
-        fitted = np.zeros(size)
-        n = min(size, x.size)
-        fitted[:n] = x[:n]
-        return fitted

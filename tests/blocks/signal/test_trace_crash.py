@@ -147,19 +147,19 @@ def test_a_sample_of_another_size_is_fitted_and_reported_once_per_port_until_the
         h.run({"in1": np.array([1.0, 2.0, 3.0]), "in2": np.array([5.0, 6.0])})
     np.testing.assert_array_equal(h.comp.rows()[-2:], [[1.0, 2.0, 0.0, 5.0, 6.0],   # 0 for missing, extra ignored
                                                        [1.0, 2.0, 3.0, 5.0, 6.0]])
-    said = [r.getMessage() for r in caplog.records if "values, expected" in r.getMessage()]
-    assert said == [
-        "Tracing: port in1 received 2 values, expected 3 (vector_sizes[0]): missing elements read "
-        "as 0, extra ones are ignored (reported once until the next start)",
-        "Tracing: port in2 received 4 values, expected 2 (vector_sizes[1]): missing elements read "
-        "as 0, extra ones are ignored (reported once until the next start)",
+    said = [r.getMessage() for r in caplog.records if "are expected" in r.getMessage()]
+    assert said == [   # the library's one rule, deployer/core/samples.py
+        "Tracing: input in1 received 2 values where 3 are expected: the missing elements read as 0 "
+        "(RTT checks the type of a connection, not the size) (reported once until the next start)",
+        "Tracing: input in2 received 4 values where 2 are expected: the extra elements are ignored "
+        "(RTT checks the type of a connection, not the size) (reported once until the next start)",
     ]
     caplog.clear()
     h.comp.stop()
     assert h.comp.start()
     with caplog.at_level("WARNING", logger="deployer"):
         h.run({"in1": np.zeros(1)}, n=3)
-    assert len([r for r in caplog.records if "port in1 received 1 values" in r.getMessage()]) == 1
+    assert len([r for r in caplog.records if "input in1 received 1 values" in r.getMessage()]) == 1
 
 
 def test_a_sample_that_is_not_numbers_is_stored_as_nan_and_reported(
@@ -170,7 +170,7 @@ def test_a_sample_that_is_not_numbers_is_stored_as_nan_and_reported(
         h.run({"in1": np.array(["a", "b"])}, n=2)
     assert h.comp.state == State.Running
     assert np.isnan(h.comp.rows()).all()
-    assert len([r for r in caplog.records if "port in1 received a ndarray" in r.getMessage()]) == 1
+    assert len([r for r in caplog.records if "input in1 received a ndarray" in r.getMessage()]) == 1
 
 
 # -- the file ------------------------------------------------------------------------------
