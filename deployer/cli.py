@@ -19,23 +19,76 @@ log = logging.getLogger("deployer")
 
 EPILOG = """examples:
   deployer sergio/base.ops
+  deployer HARDWARE -s soem.ops -s base_controller.ops -l Warning    (OCL's form: the name first)
   deployer -s soem.ops -s base_controller.ops --DeployerName HARDWARE
   deployer sergio/torso.ops --set Soem.seed=3 --record torso.csv --ports Controller.jointErrors
   deployer sergio/base.ops --at 2.0 'Supervisor.StopBodyPart("base")'
 """
 
 
+#: File extensions that make a first positional argument a script, never a name.
+SCRIPT_EXTENSIONS = (".ops", ".osd", ".cpf", ".xml", ".lua", ".yaml", ".yml")
+#: OCL's ``-l``/``--log-level`` names and the logging level each stands for.
+LOG_LEVELS = {"never": logging.CRITICAL + 10, "fatal": logging.CRITICAL, "critical": logging.CRITICAL,
+              "error": logging.ERROR, "warning": logging.WARNING, "info": logging.INFO,
+              "debug": logging.DEBUG, "realtime": logging.DEBUG}
+
+
+def _log_level(text: str) -> int:
+    try:
+        return LOG_LEVELS[text.lower()]
+    except KeyError:
+        raise argparse.ArgumentTypeError(
+            f"unknown log level {text!r}: one of Never, Fatal, Critical, Error, Warning, Info, Debug, "
+            "Realtime") from None
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    """The command line, as documented in the README."""
+    """The command line, as documented in the README, and OCL's form of it: a first
+    positional argument that is not a file and has no script extension is the deployer's
+    name (``deployer HARDWARE -s soem.ops``), ``-l LEVEL`` OCL's log level."""
+    p = _parser()
+    args = p.parse_args(argv)
+    _name_first(p, args)
+    return args
+
+
+def _name_first(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    if not args.scripts:
+        return
+    first = args.scripts[0]
+    if first.lower().endswith(SCRIPT_EXTENSIONS):
+        return
+    is_file = Path(first).is_file()
+    if is_file and not args.more_scripts:
+        return                      # a script without an extension, and no -s: as before
+    if is_file:
+        p.error(f"{first!r} is a file here and also reads as the deployer's name (OCL's "
+                f"'deployer NAME -s SCRIPT'): rename the file, or give the name with --DeployerName")
+    if args.DeployerName is not None and args.DeployerName != first:
+        p.error(f"two names for the deployer: {first!r} (first argument) and {args.DeployerName!r} "
+                "(--DeployerName)")
+    if Path(first).suffix or "/" in first or "\\" in first:
+        p.error(f"{first}: no such script")
+    args.DeployerName = first
+    args.scripts = args.scripts[1:]
+
+
+def _parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="deployer", description=__doc__, epilog=EPILOG,
                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    p.add_argument("scripts", nargs="*", metavar="SCRIPT", help=".ops deployment scripts, run in order")
+    p.add_argument("scripts", nargs="*", metavar="SCRIPT",
+                   help=".ops deployment scripts, run in order; a first argument that is not a file "
+                        "and has no script extension is the deployer's name, as in OCL")
     p.add_argument("-s", "--start", dest="more_scripts", action="append", default=[], metavar="SCRIPT",
                    help="a script to run (Orocos deployer style; may repeat)")
     p.add_argument("--duration", type=float, help="simulated (or wall) seconds to run after the scripts")
     p.add_argument("--realtime", action="store_true", help="pace ticks on the wall clock and report jitter")
     p.add_argument("--seed", type=int, default=0, help="seed of every random source and of the simulation")
-    p.add_argument("--DeployerName", default="Deployer", metavar="NAME", help="name of the deployer component")
+    p.add_argument("--DeployerName", default=None, metavar="NAME",
+                   help="name of the deployer component (default Deployer; SERGIO's launch files use HARDWARE)")
+    p.add_argument("-l", "--log-level", type=_log_level, metavar="LEVEL",
+                   help="OCL's log level: Never, Fatal, Critical, Error, Warning, Info, Debug, Realtime")
     p.add_argument("--set", action="append", default=[], metavar="Comp.prop=VALUE",
                    help="override a property; wins over the scripts")
     p.add_argument("--at", nargs=2, action="append", default=[], metavar=("TIME", "STATEMENT"),
@@ -48,7 +101,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--quiet", action="store_true", help="only warnings and errors")
     p.add_argument("--debug", action="store_true", help="debug log and Python tracebacks")
     p.add_argument("-i", "--interactive", action="store_true", help="open a console after the scripts")
-    return p.parse_args(argv)
+    return p
 
 
 def parse_value(text: str) -> Any:
@@ -69,7 +122,7 @@ class Run:
         self.engine.seed = args.seed
         if getattr(args, "profile", None) is not None:
             self.engine.start_profile()
-        self.deployer = Deployer(args.DeployerName, self.engine)
+        self.deployer = Deployer(args.DeployerName or "Deployer", self.engine)
         self.deployer.on_wait = self.run_engine
         self.ran = False
         self.reporter: Reporter | None = None
@@ -138,8 +191,21 @@ class Run:
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``deployer`` command; returns the exit status."""
     args = parse_args(argv)
-    logging.basicConfig(level=logging.DEBUG if args.debug else logging.WARNING if args.quiet else logging.INFO,
+    level = logging.DEBUG if args.debug else logging.WARNING if args.quiet else logging.INFO
+    if args.log_level is not None:
+        level = args.log_level
+    logging.basicConfig(level=level,
                         format="[%(name)s] %(levelname)s: %(message)s" if args.debug else "[deployer] %(message)s")
+    # also where logging was set up before (an embedding program, pytest); restored after
+    saved = log.level
+    log.setLevel(level)
+    try:
+        return _main(args)
+    finally:
+        log.setLevel(saved)
+
+
+def _main(args: argparse.Namespace) -> int:
     scripts = [*args.scripts, *args.more_scripts]
     if not scripts and not args.interactive:
         print("deployer: no script given (see deployer --help)", file=sys.stderr)

@@ -17,6 +17,12 @@ def script(tmp_path, body, name="s.ops"):
     return str(p)
 
 
+def write(tmp_path, name, text):
+    p = tmp_path / name
+    p.write_text(text)
+    return str(p)
+
+
 CHAIN = """
 loadComponent("Ramp", "USER::Ramp")
 setActivity("Ramp", 0.001, HighestPriority, ORO_SCHED_RT)
@@ -151,3 +157,43 @@ def test_profile_prints_where_the_tick_goes(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "profile: 10 ticks of 1 ms" in out
     assert {"Ramp", "Sink"} <= {line.split()[0] for line in out.splitlines() if line.startswith("  ")}
+
+
+# -- OCL's command line: `deployer HARDWARE -s soem.ops -s base_controller.ops -l Warning` --------
+def test_ocl_form_the_first_argument_names_the_deployer(tmp_path, monkeypatch, capsys):
+    a = write(tmp_path, "a.ops", 'loadService("HARDWARE", "os")\nos.setenv("X", "1")\n')
+    b = write(tmp_path, "b.ops", 'require("print")\nprint.ln("name ", HARDWARE.getName())\n')
+    monkeypatch.chdir(tmp_path)
+    assert main(["HARDWARE", "-s", a, "-s", b, "-l", "Warning"]) == 0
+    assert "name HARDWARE" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["HARDWARE", "--DeployerName", "OTHER", "-s", "x.ops"], "two names for the deployer"),
+    (["-l", "Loud", "x.ops"], "unknown log level 'Loud'"),
+    (["subdir/HARDWARE", "-s", "x.ops"], "subdir/HARDWARE: no such script"),
+])
+def test_ambiguous_or_wrong_ocl_arguments_are_clear_errors(tmp_path, monkeypatch, capsys, argv, words):
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err
+    assert words in err and "Traceback" not in err
+
+
+def test_a_file_that_could_be_the_name_is_ambiguous(tmp_path, monkeypatch, capsys):
+    write(tmp_path, "HARDWARE", "")
+    write(tmp_path, "a.ops", "")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit):
+        main(["HARDWARE", "-s", "a.ops"])
+    assert "is a file here and also reads as the deployer's name" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("level, shown", [("Info", True), ("Warning", False), ("warning", False),
+                                          ("Debug", True), ("Never", False)])
+def test_log_level_is_ocls(tmp_path, caplog, level, shown):
+    a = write(tmp_path, "a.ops", 'loadComponent("G", "MATH::Gain")\n')
+    assert main([a, "-l", level]) == 0
+    assert any("nothing periodic to run" in r.getMessage() for r in caplog.records) == shown
