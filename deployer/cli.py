@@ -1,19 +1,26 @@
-"""The ``deployer`` command: run Orocos deployment scripts on the simulated (or real) clock."""
+"""The ``deployer`` command: run Orocos deployment scripts on the simulated (or real) clock.
+
+Exit status: 0 when the run ended cleanly; 1 when it ran but something failed (a
+component went to Exception, a scheduled ``--at`` statement failed, the record could
+not be written); 2 when nothing ran because the command line or a script was wrong;
+130 after Ctrl-C and 143 after SIGTERM (the components were stopped either way).
+"""
 from __future__ import annotations
 
 import argparse
 import logging
+import math
+import signal
 import sys
-import time
 from pathlib import Path
 from typing import Any
 
 import yaml
 
-from .core.engine import Engine
 from .core.errors import DeployerError
-from .core.recorder import Reporter
-from .deployment import Deployer
+from .core.files import describe_written
+from .progress import Progress
+from .session import Session
 
 log = logging.getLogger("deployer")
 
@@ -23,6 +30,7 @@ EPILOG = """examples:
   deployer -s soem.ops -s base_controller.ops --DeployerName HARDWARE
   deployer sergio/torso.ops --set Soem.seed=3 --record torso.csv --ports Controller.jointErrors
   deployer sergio/base.ops --at 2.0 'Supervisor.StopBodyPart("base")'
+  deployer --list-scripts
 """
 
 
@@ -43,6 +51,19 @@ def _log_level(text: str) -> int:
             "Realtime") from None
 
 
+def _seconds(what: str, allow_zero: bool = True):
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{what} {text!r}: expected a number of seconds") from None
+        if not math.isfinite(value) or value < 0 or (value == 0 and not allow_zero):
+            raise argparse.ArgumentTypeError(
+                f"{what} {text!r}: expected a finite number of seconds {'>= 0' if allow_zero else '> 0'}")
+        return value
+    return parse
+
+
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
     """The command line, as documented in the README, and OCL's form of it: a first
     positional argument that is not a file and has no script extension is the deployer's
@@ -50,6 +71,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p = _parser()
     args = p.parse_args(argv)
     _name_first(p, args)
+    _validate(p, args)
     return args
 
 
@@ -82,7 +104,9 @@ def _parser() -> argparse.ArgumentParser:
                         "and has no script extension is the deployer's name, as in OCL")
     p.add_argument("-s", "--start", dest="more_scripts", action="append", default=[], metavar="SCRIPT",
                    help="a script to run (Orocos deployer style; may repeat)")
-    p.add_argument("--duration", type=float, help="simulated (or wall) seconds to run after the scripts")
+    p.add_argument("--duration", type=_seconds("--duration"),
+                   help="simulated (or wall) seconds to run (default: until a component asks to end, "
+                        "or Ctrl-C)")
     p.add_argument("--realtime", action="store_true", help="pace ticks on the wall clock and report jitter")
     p.add_argument("--seed", type=int, default=0, help="seed of every random source and of the simulation")
     p.add_argument("--DeployerName", default=None, metavar="NAME",
@@ -95,102 +119,93 @@ def _parser() -> argparse.ArgumentParser:
                    help="run a script statement at a simulated time")
     p.add_argument("--record", metavar="FILE.csv", help="record ports to a CSV file")
     p.add_argument("--ports", metavar="A.p,B.q", help="ports to record (default: every output port)")
-    p.add_argument("--record-period", type=float, metavar="S", help="recording period (default: every tick)")
+    p.add_argument("--record-period", type=_seconds("--record-period", allow_zero=False), metavar="S",
+                   help="recording period (default: every tick)")
     p.add_argument("--profile", nargs="?", const=15, type=int, metavar="N",
                    help="print the N components (default 15; 0: all) that take the most CPU time a tick")
     p.add_argument("--quiet", action="store_true", help="only warnings and errors")
     p.add_argument("--debug", action="store_true", help="debug log and Python tracebacks")
     p.add_argument("-i", "--interactive", action="store_true", help="open a console after the scripts")
+    p.add_argument("--list-scripts", action="store_true", help="list the scripts installed packages ship")
+    p.add_argument("--version", action="store_true", help="print the version and exit")
     return p
 
 
 def parse_value(text: str) -> Any:
-    """A --set value in YAML: ``3``, ``0.5``, ``true``, ``[1.0, 2.0]``, ``[a, b]``, or a string."""
+    """A --set value in YAML: ``3``, ``0.5``, ``true``, ``[1.0, 2.0]``, ``[a, b]``, or a string.
+
+    Numbers that YAML 1.1 reads as strings (``1e308``, ``1E-3``: no dot) are numbers here,
+    as they are in YAML 1.2 and in the scripts."""
     try:
         value = yaml.safe_load(text)
     except yaml.YAMLError:
         return text
-    return text if value is None else value
+    return text if value is None else _numbers(value)
 
 
-class Run:
-    """One deployer invocation: scripts, run, shutdown, report."""
-
-    def __init__(self, args: argparse.Namespace) -> None:
-        self.args = args
-        self.engine = Engine(realtime=args.realtime)
-        self.engine.seed = args.seed
-        if getattr(args, "profile", None) is not None:
-            self.engine.start_profile()
-        self.deployer = Deployer(args.DeployerName or "Deployer", self.engine)
-        self.deployer.on_wait = self.run_engine
-        self.ran = False
-        self.reporter: Reporter | None = None
-        self.wall = 0.0
-        from .script.interpreter import Interpreter
-        self.interp = Interpreter(self.deployer, on_wait=self.run_engine)
-        for item in args.set:
-            comp, _, rest = item.partition(".")
-            prop, eq, value = rest.partition("=")
-            if not (comp and prop and eq):
-                raise DeployerError(f"--set {item!r}: expected Comp.prop=VALUE")
-            self.deployer.overrides.setdefault(comp, {})[prop] = parse_value(value)
-
-    def schedule_at(self) -> None:
-        for t, stmt in self.args.at:
-            try:
-                when = float(t)
-            except ValueError:
-                raise DeployerError(f"--at {t!r}: expected a time in seconds") from None
-            self.engine.at(when, lambda s=stmt: self._statement(s))
-
-    def _statement(self, stmt: str) -> None:
+def _numbers(value: Any) -> Any:
+    if isinstance(value, list):
+        return [_numbers(v) for v in value]
+    if isinstance(value, str):
         try:
-            self.interp.eval_statement(stmt)
-        except DeployerError as exc:
-            log.error("--at statement %r at t=%.4f s failed: %s", stmt, self.engine.now(), exc)
+            return float(value) if value.strip().lower() not in ("nan", "inf", "-inf", "+inf", "infinity") \
+                else value
+        except ValueError:
+            return value
+    return value
 
-    def start_recording(self) -> None:
-        if not self.args.record or self.reporter is not None:
-            return
-        if self.args.ports:
-            ports = [self.deployer.find_port(p.strip()) for p in self.args.ports.split(",") if p.strip()]
-        else:
-            ports = [p for c in self.engine.components.values() for p in c.all_ports() if p.direction == "out"]
-        self.engine._build_plan()
-        every = 1
-        if self.args.record_period:
-            every = max(1, round(self.args.record_period / self.engine.clock.dt))
-        self.reporter = Reporter(self.args.record, ports, every)
-        self.engine.tick_hooks.append(self.reporter.sample)
-        self.engine.exit_hooks.append(self.reporter.close)
 
-    def run_engine(self) -> None:
-        """What waitForInterrupt does: run until the duration, a finish request or Ctrl-C."""
-        self.ran = True
-        self.start_recording()
-        t0 = time.perf_counter()
-        reason = self.engine.run(self.args.duration, progress=not self.args.quiet)
-        self.wall += time.perf_counter() - t0
-        log.info("run ended at t=%.3f s: %s", self.engine.now(), reason)
+def _validate(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
+    """What can be refused before anything is deployed (exit 2)."""
+    for t, stmt in args.at:
+        when = _at_time(p, t, stmt)
+        if args.duration is not None and when > args.duration + 1e-9:
+            p.error(f"--at {t} {stmt!r}: after the end of the run (--duration {args.duration:g})")
+    for item in args.set:
+        comp, _, rest = item.partition(".")
+        prop, eq, _ = rest.partition("=")
+        if not (comp and prop and eq):
+            p.error(f"--set {item!r}: expected Comp.prop=VALUE")
+    if args.record:
+        path = Path(args.record)
+        try:
+            path.parent.mkdir(parents=True, exist_ok=True)
+            with open(path, "a"):
+                pass
+        except OSError as exc:
+            p.error(f"--record {args.record}: cannot write there: {exc.strerror or exc}")
 
-    def report(self) -> None:
-        sim = self.engine.now()
-        if self.wall > 0 and not self.args.quiet:
-            log.info("simulated %.3f s in %.3f s wall (%.1f x real time)", sim, self.wall, sim / self.wall)
-        if self.engine.clock.realtime:
-            print(self.engine.clock.report())
-        if self.engine.profile is not None:
-            print(self.engine.profile.report(self.args.profile, self.engine.clock.dt))
-        if self.reporter is not None:
-            log.info("recorded %d rows to %s", self.reporter.log.rows, self.args.record)
-        for t, comp, msg in self.engine.exceptions:
-            print(f"component {comp} failed at t={t:.4f} s: {msg}", file=sys.stderr)
+
+def _at_time(p: argparse.ArgumentParser, text: str, stmt: str) -> float:
+    try:
+        return _seconds("--at time")(text)
+    except argparse.ArgumentTypeError as exc:
+        p.error(f"{exc} (statement {stmt!r})")
+    return 0.0
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: the components are stopped, the records flushed."""
+
+
+def _on_sigterm(signum: int, frame: Any) -> None:
+    raise _Terminated()
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point of the ``deployer`` command; returns the exit status."""
-    args = parse_args(argv)
+    p = _parser()
+    args = p.parse_args(argv)
+    if args.version:
+        from . import __version__
+        print(f"deployer {__version__}")
+        return 0
+    if args.list_scripts:
+        from .scripts import installed_scripts
+        print("\n".join(installed_scripts()) or "no installed scripts")
+        return 0
+    _name_first(p, args)
+    _validate(p, args)
     level = logging.DEBUG if args.debug else logging.WARNING if args.quiet else logging.INFO
     if args.log_level is not None:
         level = args.log_level
@@ -199,10 +214,18 @@ def main(argv: list[str] | None = None) -> int:
     # also where logging was set up before (an embedding program, pytest); restored after
     saved = log.level
     log.setLevel(level)
+    previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
         return _main(args)
     finally:
         log.setLevel(saved)
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main_thread() -> bool:
+    import threading
+    return threading.current_thread() is threading.main_thread()
 
 
 def _main(args: argparse.Namespace) -> int:
@@ -211,46 +234,85 @@ def _main(args: argparse.Namespace) -> int:
         print("deployer: no script given (see deployer --help)", file=sys.stderr)
         return 2
     from .script.errors import ScriptError
-    run: Run | None = None
+    session = Session(args.DeployerName or "Deployer", seed=args.seed, realtime=args.realtime,
+                      wait_duration=args.duration)
+    if args.profile is not None:
+        session.engine.start_profile()
+    if not args.quiet:
+        session.progress = Progress
+    interrupted: KeyboardInterrupt | None = None
     try:
-        run = Run(args)
-        run.schedule_at()
+        for item in args.set:
+            target, _, value = item.partition("=")
+            session.set(target, parse_value(value))
+        for t, stmt in args.at:
+            session.at(float(t), stmt)
+        if args.record:
+            session.on_run.append(lambda: _start_recording(session, args))
         for path in scripts:
-            if not Path(path).exists():
-                raise DeployerError(f"{path}: no such script")
-            run.interp.run_file(path)
+            session.load(path)
+            if session.waiting:       # as OCL: a script's waitForInterrupt() runs it there
+                session.run(args.duration)
         if args.interactive:
             from .console import Console
-            Console(run).loop()
-        elif not run.ran:
-            if args.duration is None and not any(c.activity.period > 0 for c in run.engine.components.values()):
+            Console(session).loop()
+        elif not session.ran:
+            if args.duration is None and not any(c.activity.period > 0 for c in session.engine.components.values()):
                 log.info("nothing periodic to run")
             else:
-                run.run_engine()
+                session.run(args.duration)
     except ScriptError as exc:
         print(str(exc), file=sys.stderr)
-        _shutdown(run)
-        if args.debug:
-            raise
-        return 2
+        return _fail(session, args, 2)
     except DeployerError as exc:
         print(f"deployer: {exc}", file=sys.stderr)
-        _shutdown(run)
-        if args.debug:
-            raise
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        if run is None:
-            return 130
-    _shutdown(run)
-    run.report()
-    return 1 if run.engine.exceptions else 0
+        return _fail(session, args, 1 if session.ran else 2)
+    except KeyboardInterrupt as exc:
+        interrupted = exc
+        print("terminated (SIGTERM)" if isinstance(exc, _Terminated) else "interrupted", file=sys.stderr)
+    session.close()
+    report(session, args)
+    if interrupted is not None:
+        return 143 if isinstance(interrupted, _Terminated) else 130
+    if session.failures:
+        print(f"deployer: {len(session.failures)} scheduled statement(s) failed:", file=sys.stderr)
+        for t, stmt, msg in session.failures:
+            print(f"  t={t:.4f} s: {stmt}: {msg}", file=sys.stderr)
+    return 1 if session.engine.exceptions or session.failures else 0
 
 
-def _shutdown(run: Run | None) -> None:
-    if run is not None:
-        run.engine.shutdown()
+def _fail(session: Session, args: argparse.Namespace, status: int) -> int:
+    try:
+        session.close()
+    except Exception as exc:  # already failing: say it, keep the first error's status
+        print(f"deployer: while shutting down: {exc}", file=sys.stderr)
+    if args.debug:
+        raise
+    return status
+
+
+def _start_recording(session: Session, args: argparse.Namespace) -> None:
+    if not session.records:   # at the first run: the scripts have made the ports by then
+        session.record_to(args.record, args.ports.split(",") if args.ports else None, args.record_period)
+
+
+def report(session: Session, args: argparse.Namespace) -> None:
+    """What the run did: time, real-time factor, jitter, profile, the files written."""
+    engine = session.engine
+    sim = engine.now()
+    if session.wall > 0 and not args.quiet:
+        log.info("simulated %.3f s in %.3f s wall (%.1f x real time)", sim, session.wall, sim / session.wall)
+    if engine.clock.realtime:
+        print(engine.clock.report())
+    if engine.profile is not None:
+        print(engine.profile.report(args.profile, engine.clock.dt))
+    for rec in session.records:
+        log.info("recorded %d rows to %s", rec.log.rows, rec.log.path)
+    written = describe_written(engine)
+    if written and not args.quiet:
+        log.info("wrote %s", "; ".join(written))
+    for t, comp, msg in engine.exceptions:
+        print(f"component {comp} failed at t={t:.4f} s: {msg}", file=sys.stderr)
 
 
 if __name__ == "__main__":

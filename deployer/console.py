@@ -10,7 +10,7 @@ from .core.ports import Port
 from .core.recorder import port_sample
 
 if TYPE_CHECKING:
-    from .cli import Run
+    from .session import Session
 
 HELP = """commands:
   ls [Comp]        list components, or one component's interface and values
@@ -60,8 +60,8 @@ def _show(v: Any) -> str:
 class Console:
     """Read-eval-print loop over the deployer's script interpreter."""
 
-    def __init__(self, run: "Run", stdin: TextIO | None = None, stdout: TextIO | None = None) -> None:
-        self.run = run
+    def __init__(self, session: "Session", stdin: TextIO | None = None, stdout: TextIO | None = None) -> None:
+        self.session = session
         self.cwd: TaskContext | None = None
         self.stdin = stdin or sys.stdin
         self.stdout = stdout or sys.stdout
@@ -71,9 +71,9 @@ class Console:
 
     def loop(self) -> None:
         """Read commands until quit or end of input."""
-        self.say(f"{self.run.deployer.name} console; 'help' for help")
+        self.say(f"{self.session.deployer.name} console; 'help' for help")
         while True:
-            prompt = f"{self.cwd.name if self.cwd else self.run.deployer.name} [t={self.run.engine.now():.3f}]> "
+            prompt = f"{self.cwd.name if self.cwd else self.session.deployer.name} [t={self.session.engine.now():.3f}]> "
             if self.stdin is sys.stdin and sys.stdin.isatty():
                 try:
                     line = input(prompt)
@@ -100,12 +100,11 @@ class Console:
             elif word == "ls":
                 self.ls(rest)
             elif word == "cd":
-                self.cwd = None if rest in ("", "..") else self.run.deployer.get_component(rest)
+                self.cwd = None if rest in ("", "..") else self.session.deployer.get_component(rest)
             elif word == "time":
-                self.say(f"{self.run.engine.now():.6f} s")
+                self.say(f"{self.session.engine.now():.6f} s")
             elif word == "run":
-                self.run.args.duration = float(rest or "1")
-                self.run.run_engine()
+                self.session.run(float(rest or "1"))
             else:
                 self.statement(line)
         except (DeployerError, ValueError) as exc:
@@ -114,9 +113,9 @@ class Console:
 
     def ls(self, name: str) -> None:
         if name or self.cwd is not None:
-            self.say(describe_component(self.run.deployer.get_component(name) if name else self.cwd))
+            self.say(describe_component(self.session.deployer.get_component(name) if name else self.cwd))
             return
-        for comp in self.run.engine.components.values():
+        for comp in self.session.engine.components.values():
             act = comp.activity.describe() if comp.activity else ""
             self.say(f"  {comp.name:24s} {comp.type_name:36s} {comp.state.name:14s} {act}")
 
@@ -126,7 +125,7 @@ class Console:
             head = line.split("(")[0].split("=")[0].split(".")[0].strip()
             if head in self.cwd.member_names():
                 text = f"{self.cwd.name}.{line}"
-        value = self.run.interp.eval_statement(text)
+        value = self.session.statement(text)
         if isinstance(value, Port):
             self.say(f"{value.full_name} = {_show(port_sample(value))}")
         elif value is not None:

@@ -10,14 +10,14 @@ import numpy as np
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
 from deployer.core.samples import REFUSE, conform
 
+from .checks import STALE_PERIODS, BoolChecks, StaleWatch
+
 log = logging.getLogger("deployer")
 
 #: A joint error above its maximum trips on the sample that makes it MORE than this
 #: many consecutive samples (the 4th).
 MAX_CONSECUTIVE_ERRORS = 3
-#: Default ``stale_periods``: the thesis saw four EtherCAT frames lost in a row (3.6.3),
-#: so a few more than that; at 1 kHz a silent chain trips within 11 ms.
-STALE_PERIODS = 10
+
 
 
 @component("SUPERVISORY::Safety")
@@ -79,23 +79,14 @@ class Safety(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self._extra: list[Any] = []
+        self.checks = BoolChecks(self, "additional safety: true arms it, false after that trips")
+        self.stale = StaleWatch(self)
         self._clear()
 
     # -- lifecycle ---------------------------------------------------------------------
     def configure_hook(self) -> bool:
         self.check_properties()  # the real scripts set every limit before configure
-        for port in self._extra:
-            self.remove_port(port.name)
-        taken = set(self.ports)
-        for name in self.additional_safeties:
-            self.require(name not in taken,
-                         f"{self.name}: property additional_safeties names '{name}', which is "
-                         "already a port of this component (or listed twice)")
-            taken.add(name)
-        self._extra = [self.add_input(name, "std_msgs/Bool",
-                                      doc="additional safety: true arms it, false after that trips")
-                       for name in self.additional_safeties]
+        self.checks.make(self.additional_safeties, "additional_safeties")
         return True
 
     def start_hook(self) -> bool:
@@ -105,9 +96,7 @@ class Safety(TaskContext):
         if self.Nm > 0:
             self.require(self.controlEffort.connected(),
                          f"{self.name}: input controlEffort is not connected (Nm is {self.Nm})")
-        for port in self._extra:
-            self.require(port.connected(), f"{self.name}: additional safety input {port.name} "
-                         "is not connected")
+        self.checks.require_connected("additional safety")
         self._clear()
         return True
 
@@ -116,72 +105,43 @@ class Safety(TaskContext):
         self.error_out.write(self.tripped)
 
     def cleanup_hook(self) -> None:
-        for port in self._extra:
-            self.remove_port(port.name)
-        self._extra = []
+        self.checks.remove()
 
     def _clear(self) -> None:
         #: True once tripped, until the next start.
         self.tripped = False
         #: Why it tripped (for logs and the console).
         self.trip_reason = ""
-        self._armed: set[str] = set()  # additional safeties that delivered true since start
+        self.checks.armed = set()
+        self.stale.clear()
         self._counts = np.zeros(max(self.Nj, 0), dtype=int)
         self._sat_since: list[float | None] = [None] * max(self.Nm, 0)
-        self._fresh: dict[str, Freshness] = {}
 
     # -- run time ----------------------------------------------------------------------
     def update_hook(self) -> None:
         now = self.time()
-        for port in self._extra:
-            status, msg = port.read()
-            if status != NewData:
-                continue
-            self._arrived(port.name, now)
-            if bool(getattr(msg, "data", msg)):
-                self._armed.add(port.name)
-            elif port.name in self._armed:
-                self._trip(f"additional safety {port.name} delivered false")
-        ready = len(self._armed) == len(self._extra)
+        failed = self.checks.read(now, self.stale)
+        if failed is not None:
+            self._trip(f"additional safety {failed} delivered false")
+        ready = self.checks.all_armed
         if self.Nj > 0:
             status, e = self.jointErrors.read()
             ready = ready and status != NoData
             if status == NewData:
-                self._arrived("jointErrors", now)
+                self.stale.arrived("jointErrors", now)
                 self._check_joint_errors(e)
         if self.Nm > 0:
             status, u = self.controlEffort.read()
             ready = ready and status != NoData
             if status == NewData:
-                self._arrived("controlEffort", now)
+                self.stale.arrived("controlEffort", now)
                 self._check_efforts(u, now)
         if not self.tripped:
-            self._check_stale(now)
+            stale = self.stale.problem(now, self.stale_periods)
+            if stale:
+                self._trip(stale)
         self.enable.write(ready and not self.tripped)
         self.error_out.write(self.tripped)
-
-    def _arrived(self, port: str, now: float) -> None:
-        f = self._fresh.get(port)
-        if f is None:
-            self._fresh[port] = Freshness(now)
-        else:
-            f.arrived(now)
-
-    def _check_stale(self, now: float) -> None:
-        """Trip on an input silent for more than ``stale_periods`` of its periods, else ask
-        to be woken at the first tick at which one would be."""
-        first = math.inf
-        for port, f in self._fresh.items():
-            if f.period == math.inf:
-                continue
-            silent, allowed = now - f.last, self.stale_periods * f.period
-            if silent > allowed + 1e-9:
-                self._trip(f"no new {port} for {silent:g} s (its period is {f.period:g} s; "
-                           f"more than {self.stale_periods} periods: the chain upstream stopped)")
-                return
-            first = min(first, allowed - silent)
-        if first < math.inf:
-            self.wake_after(first + 0.5 * self.engine.clock.dt if self.engine else first)
 
     def _vector(self, x: Any, size: int, port: str, prop: str) -> np.ndarray | None:
         v = conform(self, port, x, size, short=REFUSE)
@@ -234,20 +194,3 @@ class Safety(TaskContext):
             self.trip_reason = reason
             log.error("%s: t=%.4f s: safety tripped: %s; disabled until restarted",
                       self.name, self.time(), reason)
-
-
-class Freshness:
-    """When an input last delivered, and its expected period: the shortest interval seen
-    between two of its samples (lost frames only ever lengthen an interval)."""
-    __slots__ = ("last", "period")
-
-    def __init__(self, now: float) -> None:
-        self.last = now
-        self.period = math.inf
-
-    def arrived(self, now: float) -> None:
-        """A new sample at ``now``."""
-        dt = now - self.last
-        if 0.0 < dt < self.period:
-            self.period = dt
-        self.last = now

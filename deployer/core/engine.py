@@ -10,10 +10,10 @@ from __future__ import annotations
 
 import logging
 import math
-import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import networkx as nx
 
@@ -61,6 +61,11 @@ class Engine:
         self._reported_cuts: list[str] = []
         self.seed = 0  # the run's seed: random sources and simulations derive theirs from it
         self.profile: Profile | None = None  # see start_profile
+        #: The simulated time a component announced the run will end at (a trajectory
+        #: player, say), for an ETA; None when unknown.
+        self.expected_end: float | None = None
+        #: Files the deployment writes -> whether one was there before (deployer.core.files).
+        self.files: dict[str, bool] = {}
 
     # -- membership --------------------------------------------------------------------
     def add(self, comp: TaskContext) -> TaskContext:
@@ -196,6 +201,12 @@ class Engine:
         self._plan = plan
         self._tick = _fuse(plan, self.profile) if self.fused or self.profile is not None else None
 
+    def tick_period(self) -> float:
+        """The base tick in seconds (the gcd of the periods), scheduling first if needed."""
+        if self._plan is None:
+            self._build_plan()
+        return self.clock.dt
+
     # -- running -----------------------------------------------------------------------
     def now(self) -> float:
         """The current simulated (or nominal real) time in seconds."""
@@ -259,10 +270,12 @@ class Engine:
                     if s.state is _RUNNING or s.state is _RUNTIME_ERROR:
                         s.step()
 
-    def run(self, duration: float | None = None, progress: bool = False) -> str:
+    def run(self, duration: float | None = None, progress: Any = None) -> str:
         """Run ticks until ``duration`` simulated seconds passed, a component asked to
-        finish, or Ctrl-C; return why it ended. On the wall clock the process first asks
-        for what the real-time activities need (``realtime.realtime_process``)."""
+        finish, or Ctrl-C; return why it ended. ``progress``: an object with
+        ``update(sim_time, end)`` (deployer/progress.py), called every 100 ticks. On the
+        wall clock the process first asks for what the real-time activities need
+        (``realtime.realtime_process``)."""
         self.finish_reason = ""
         if self._plan is None:
             self._build_plan()
@@ -273,24 +286,24 @@ class Engine:
             self.clock.setup = setup
             return self._run(duration, progress)
 
-    def _run(self, duration: float | None, progress: bool) -> str:
+    def _run(self, duration: float | None, progress: Any) -> str:
         end = None if duration is None else self.now() + duration
-        show = progress and sys.stderr.isatty() and end is not None
-        last_shown = time.monotonic()
+        clock = self.clock
         try:
             while not self.finish_reason:
                 if end is not None and self.now() >= end - 1e-12:
                     self.finish_reason = f"duration of {duration:g} s reached"
                     break
                 self.step()
-                if show and time.monotonic() - last_shown > 0.5:
-                    last_shown = time.monotonic()
-                    sys.stderr.write(f"\r  simulated {self.now():8.2f} / {end:.2f} s")
-                    sys.stderr.flush()
+                if progress is not None and clock.tick % 100 == 0:
+                    expected = self.expected_end
+                    progress.update(self.now(), end if end is not None or expected is None
+                                    else expected)
         except KeyboardInterrupt:
             self.finish_reason = "interrupted"
-        if show:
-            sys.stderr.write("\r" + " " * 40 + "\r")
+        finally:
+            if progress is not None:
+                progress.close()
         return self.finish_reason
 
     def request_finish(self, who: str, reason: str = "") -> None:

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import logging
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from .component import TaskContext
@@ -22,14 +22,50 @@ def output_path(comp: TaskContext, filename: str | Path) -> Path:
     """
     path = Path(filename)
     folder = path.parent
-    if folder.is_dir():
-        return path
-    fallback = Path.cwd() / path.name
-    why = "is not a folder" if folder.exists() else "does not exist"
-    comp.report_once(f"output_path:{path}",
-                     f"folder {folder} of {filename} {why}: writing {fallback} instead",
-                     logging.WARNING, until="configure")
-    return fallback
+    if not folder.is_dir():
+        fallback = Path.cwd() / path.name
+        why = "is not a folder" if folder.exists() else "does not exist"
+        comp.report_once(f"output_path:{path}",
+                         f"folder {folder} of {filename} {why}: writing {fallback} instead",
+                         logging.WARNING, until="configure")
+        path = fallback
+    if comp.engine is not None:
+        note_written(comp.engine, path)
+    return path
 
 
-__all__ = ["output_path"]
+def note_written(engine: Any, path: str | Path) -> None:
+    """Tell the engine that the deployment writes ``path`` (the run's summary lists it,
+    and says whether it replaced a file that was there before)."""
+    key = str(Path(path).resolve())
+    if key not in engine.files:
+        engine.files[key] = Path(path).exists()
+
+
+def describe_written(engine: Any) -> list[str]:
+    """One line per file the deployment wrote: its path, size, and whether it replaced one."""
+    lines = []
+    cwd = Path.cwd()
+    for key, existed in engine.files.items():
+        p = Path(key)
+        if not p.exists():
+            continue
+        try:
+            shown = p.relative_to(cwd)
+        except ValueError:
+            shown = p
+        size = p.stat().st_size
+        text = f"{shown} ({_size(size)}" + (", replaced the file that was there)" if existed else ")")
+        lines.append(text)
+    return lines
+
+
+def _size(n: int) -> str:
+    for unit in ("bytes", "kB", "MB", "GB"):
+        if n < 1000 or unit == "GB":
+            return f"{n:.0f} {unit}" if unit == "bytes" else f"{n:.1f} {unit}"
+        n /= 1000
+    return f"{n} bytes"
+
+
+__all__ = ["output_path", "note_written", "describe_written"]

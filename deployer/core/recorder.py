@@ -195,8 +195,9 @@ class Reporter:
     without a message, and a sample larger than its columns is said once.
     """
 
-    def __init__(self, path: str | Path, ports: list[Port], every: int = 1, hold: int = _HOLD_LIMIT) -> None:
-        self.log = CsvLog(path)
+    def __init__(self, path: str | Path | Any, ports: list[Port], every: int = 1, hold: int = _HOLD_LIMIT) -> None:
+        # a path is a CSV file; anything with set_columns, add_values and close (RowBuffer) a sink
+        self.log = CsvLog(path) if isinstance(path, (str, Path)) else path
         self.ports = ports
         self.every = max(1, every)
         self.hold = hold
@@ -229,8 +230,8 @@ class Reporter:
         if missing:
             self.not_recorded = missing
             log.warning("not recorded in %s: %s: the size of each is known only when it writes, "
-                        "and none had written after %d rows", self.log.path, ", ".join(missing),
-                        len(self._held))
+                        "and none had written after %d rows", getattr(self.log, "path", "the record"),
+                        ", ".join(missing), len(self._held))
         self.log.set_columns([c for cols in self._columns if cols for c in cols])
         self._fixed = True
         held, self._held = self._held, []
@@ -256,7 +257,7 @@ class Reporter:
         if port.full_name not in self._said:
             self._said.add(port.full_name)
             log.warning("recording %s: a sample of %d values where its %d columns are (%s): "
-                        "the columns stay, %s", port.full_name, got, n, self.log.path,
+                        "the columns stay, %s", port.full_name, got, n, getattr(self.log, "path", "the record"),
                         "extra values are not recorded" if got > n else "the missing ones are NaN")
 
     def close(self) -> None:
@@ -264,3 +265,24 @@ class Reporter:
         if not self._fixed:
             self._fix()
         self.log.close()
+
+
+class RowBuffer:
+    """A Reporter's sink in memory: the columns and rows of a run (``Session.run(record=...)``)."""
+
+    def __init__(self) -> None:
+        self.columns: list[str] | None = None
+        self.times: list[float] = []
+        self.rows: list[list[float]] = []
+
+    def set_columns(self, columns: list[str]) -> None:
+        """The header (``Comp.port[i]``, as the CSV recorder names them)."""
+        self.columns = list(columns)
+
+    def add_values(self, t: float, numbers: Any) -> None:
+        """One row."""
+        self.times.append(t)
+        self.rows.append(list(numbers))
+
+    def close(self) -> None:
+        """Nothing to release."""

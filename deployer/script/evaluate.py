@@ -141,13 +141,26 @@ class Evaluator:
         raise self._err(node, f"cannot evaluate {type(node).__name__}")
 
     def _binary(self, node: ast.Binary) -> Any:
-        if node.op in ("&&", "||"):
-            left = self._condition(node.left, f"the left side of '{node.op}'")
-            if left == (node.op == "||"):
-                return left
-            return self._condition(node.right, f"the right side of '{node.op}'")
-        left, right = self._eval(node.left), self._eval(node.right)
-        return self._guard(node, values.binary, node.op, left, right)
+        # a long chain (a + b + c ... parses left-deep) is folded in a loop, not by
+        # recursion: a flat sum of 500 terms is not nesting and must not hit the stack
+        chain = [node]
+        while isinstance(chain[-1].left, ast.Binary) and chain[-1].left.op not in ("&&", "||") \
+                and chain[-1].op not in ("&&", "||"):
+            chain.append(chain[-1].left)
+        first = chain[-1]
+        if first.op in ("&&", "||"):
+            value = self._logical(first)
+        else:
+            value = self._guard(first, values.binary, first.op, self._eval(first.left), self._eval(first.right))
+        for n in reversed(chain[:-1]):
+            value = self._guard(n, values.binary, n.op, value, self._eval(n.right))
+        return value
+
+    def _logical(self, node: ast.Binary) -> Any:
+        left = self._condition(node.left, f"the left side of '{node.op}'")
+        if left == (node.op == "||"):
+            return left
+        return self._condition(node.right, f"the right side of '{node.op}'")
 
     def _guard(self, node: ast.Node, fn: Callable[..., Any], *args: Any) -> Any:
         try:

@@ -39,6 +39,29 @@ class _Break(Exception):
     """Unwinds to the innermost loop."""
 
 
+@dataclasses.dataclass
+class Continuation:
+    """The rest of a script after a top-level ``waitForInterrupt()`` (``run_file(...,
+    pause_at_wait=True)``): the deployment runs in between, then ``resume`` goes on."""
+    interpreter: "Interpreter"
+    frame: _Frame
+    rest: list
+
+    def resume(self) -> "Continuation | None":
+        """Run the rest of the script; a later top-level wait pauses it again."""
+        return self.interpreter._continue(self)
+
+
+def _is_wait(stmt: ast.Node) -> bool:
+    """A top-level ``waitForInterrupt()`` (or without parentheses)."""
+    if not isinstance(stmt, ast.ExprStmt):
+        return False
+    e = stmt.expr
+    if isinstance(e, ast.Call) and not e.args:
+        e = e.func
+    return isinstance(e, ast.Name) and e.name == "waitForInterrupt"
+
+
 class Interpreter(Evaluator):
     """Runs scripts against ``deployer``: its operations are the script verbs, its
     services (os, print, ros, ...) and peers (the loaded components) are names.
@@ -48,6 +71,9 @@ class Interpreter(Evaluator):
 
     #: A while/for loop running more iterations than this is stopped with an error.
     max_iterations = 1_000_000
+    #: Statements and loop iterations one script run may take in all (nested loops
+    #: multiply: three of 1 000 would be 10^9 steps); beyond it the script stops.
+    max_steps = 10_000_000
     #: How deep runScript may nest (a script that runs itself stops here).
     max_include_depth = 16
 
@@ -58,6 +84,7 @@ class Interpreter(Evaluator):
         self.variables = Scope()
         self._frames: list[_Frame] = []
         self._lenient: ast.Node | None = None  # the statement whose False is a value, not a failure
+        self._steps = 0  # statements and iterations of the current top-level run (max_steps)
         self._run_script_fn = Method("runScript", self._run_script, 1, 1, usage="runScript(path)")
         self.builtins: dict[str, Any] = {
             "runScript": self._run_script_fn,
@@ -76,20 +103,51 @@ class Interpreter(Evaluator):
         """The directory of the running script: relative paths in it start here."""
         return self._frames[-1].directory if self._frames else Path(".")
 
-    def run_file(self, path: str | Path, fresh_scope: bool = False) -> None:
-        """Run a script file (in the top-level scope unless ``fresh_scope``)."""
+    def run_file(self, path: str | Path, fresh_scope: bool = False,
+                 pause_at_wait: bool = False) -> Continuation | None:
+        """Run a script file (in the top-level scope unless ``fresh_scope``).
+
+        With ``pause_at_wait``, a top-level ``waitForInterrupt()`` ends the call and the
+        rest of the script comes back as a Continuation (a wait inside a block or loop
+        still calls ``on_wait``)."""
         path = Path(path)
         try:
             text = path.read_text(encoding="utf-8")
         except (OSError, UnicodeDecodeError) as exc:
             raise ScriptError(f"cannot read script: {getattr(exc, 'strerror', None) or exc}",
                               str(path), 1, 1) from None
-        self.run_text(text, str(path), fresh_scope)
+        return self.run_text(text, str(path), fresh_scope, pause_at_wait)
 
-    def run_text(self, text: str, filename: str = "<string>", fresh_scope: bool = False) -> None:
+    def run_text(self, text: str, filename: str = "<string>", fresh_scope: bool = False,
+                 pause_at_wait: bool = False) -> Continuation | None:
         """Run script text; ``filename`` names it in errors and anchors relative paths."""
         directory = Path(".") if filename.startswith("<") else Path(filename).parent
-        self._run(text, filename, Scope() if fresh_scope else self.variables, directory)
+        program = parse(text, filename)
+        frame = _Frame(Source(filename, text), Scope() if fresh_scope else self.variables, directory)
+        if not pause_at_wait:
+            self._body(program.body, frame)
+            return None
+        return self._continue(Continuation(self, frame, list(program.body)))
+
+    def _continue(self, cont: Continuation) -> Continuation | None:
+        body = cont.rest
+        for i, stmt in enumerate(body):
+            if _is_wait(stmt):
+                self._body(body[:i], cont.frame)
+                return Continuation(self, cont.frame, body[i + 1:])
+        self._body(body, cont.frame)
+        return None
+
+    def _body(self, body: list, frame: _Frame) -> None:
+        self._frames.append(frame)
+        top = len(self._frames) == 1
+        if top:
+            self._steps = 0
+        try:
+            for stmt in body:
+                self._exec(stmt)
+        finally:
+            self._frames.pop()
 
     def eval_statement(self, text: str, filename: str = "<console>") -> Any:
         """Run one statement or expression in the top-level scope and return its value.
@@ -104,6 +162,8 @@ class Interpreter(Evaluator):
              lenient_last: bool = False) -> Any:
         program = parse(text, filename)
         self._frames.append(_Frame(Source(filename, text), scope, directory))
+        if len(self._frames) == 1:
+            self._steps = 0
         saved = self._lenient
         if lenient_last and program.body:
             self._lenient = program.body[-1]
@@ -144,6 +204,13 @@ class Interpreter(Evaluator):
     # -- statements --------------------------------------------------------------------
     def _exec(self, stmt: ast.Node) -> Any:
         """Execute one statement; runtime errors become ScriptErrors at its position."""
+        self._steps += 1
+        if self._steps > self.max_steps:
+            err = self._err(stmt, f"the script ran more than {self.max_steps:,} statements and "
+                                  "loop iterations in all (nested loops multiply): stopped, as an "
+                                  "endless loop would be")
+            err.final = True  # no try statement catches it
+            raise err
         try:
             return self._dispatch(stmt)
         except (ScriptError, _Break):
@@ -179,7 +246,9 @@ class Interpreter(Evaluator):
         if isinstance(stmt, ast.Try):
             try:
                 return self._exec(stmt.body)
-            except ScriptError:
+            except ScriptError as exc:
+                if getattr(exc, "final", False):
+                    raise
                 return self._exec(stmt.handler) if stmt.handler is not None else None
         raise self._err(stmt, f"cannot execute {type(stmt).__name__}")
 

@@ -2,7 +2,7 @@
 import io
 import textwrap
 
-from deployer.cli import Run, parse_args
+from deployer import Session
 from deployer.console import Console
 
 
@@ -15,11 +15,11 @@ def test_console_session(tmp_path):
         Ramp.configure()
         Ramp.start()
     """))
-    run = Run(parse_args([str(p), "--quiet"]))
-    run.interp.run_file(str(p))
+    session = Session()
+    session.load(p)
     commands = "ls\nls Ramp\nrun 0.01\nRamp.out\ncd Ramp\nstop_at = 1.5\nstop_at\nRamp.nope\nquit\n"
     out = io.StringIO()
-    Console(run, io.StringIO(commands), out).loop()
+    Console(session, io.StringIO(commands), out).loop()
     text = out.getvalue()
     assert "Ramp" in text and "USER::Ramp" in text and "Running" in text
     assert "double   stop_at = 0.0 [s]" in text
@@ -27,4 +27,4 @@ def test_console_session(tmp_path):
     assert "Ramp.out = [0.009]" in text
     assert "1.5" in text
     assert "Ramp has no" in text and "nope" in text
-    run.engine.shutdown()
+    session.close()

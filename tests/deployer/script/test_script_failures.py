@@ -151,9 +151,31 @@ def test_endless_loop_is_stopped(interp):
     assert interp.variables["i"] == 1000
 
 
-def test_very_long_expression_is_a_script_error(interp):
-    with pytest.raises(ScriptError, match="nested too deeply"):
-        interp.run_text("var int x = " + "1+" * 5000 + "1")
+def test_a_flat_sum_is_not_nesting_however_long(interp):
+    interp.run_text("var int x = " + "1+" * 5000 + "1")
+    assert interp.variables["x"] == 5001
+
+
+def test_deep_nesting_is_a_script_error(interp):
+    with pytest.raises(ScriptError, match="nesting deeper than 60 levels"):
+        interp.run_text("var int x = " + "(" * 500 + "1" + ")" * 500)
+
+
+def test_nested_loops_share_one_step_budget(interp):
+    """Three nested loops of 1 000 would run 10^9 steps: the cap per loop does not stop it,
+    the global budget does, and no try statement catches that."""
+    interp.max_steps = 200_000
+    text = """var int n = 0
+    try {
+      for (var int i = 0; i < 1000; i = i + 1) {
+        for (var int j = 0; j < 1000; j = j + 1) {
+          for (var int k = 0; k < 1000; k = k + 1) { n = n + 1 }
+        }
+      }
+    }"""
+    with pytest.raises(ScriptError, match="more than 200,000 statements and loop iterations in all"):
+        interp.run_text(text)
+    assert interp.variables["n"] < 200_000
 
 
 def test_error_stops_at_the_first_failing_statement(fails, deployer):

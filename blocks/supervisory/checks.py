@@ -1,0 +1,132 @@
+"""What every safety of the family watches besides its own signals: boolean checks made
+at configure, and the freshness of every input.
+
+Not a component: the Safety and the SafetyInterlock share these, so that both arm their
+checks the same way and both notice an input that stopped arriving.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any
+
+from deployer.core import InputPort, NewData, TaskContext
+
+#: Default ``stale_periods``: the thesis saw four EtherCAT frames lost in a row (3.6.3),
+#: so a few more than that; at 1 kHz a silent chain trips within 11 ms.
+STALE_PERIODS = 10
+
+
+class Freshness:
+    """When an input last delivered, and its expected period: the shortest interval seen
+    between two of its samples (lost frames only ever lengthen an interval)."""
+    __slots__ = ("last", "period")
+
+    def __init__(self, now: float) -> None:
+        self.last = now
+        self.period = math.inf
+
+    def arrived(self, now: float) -> None:
+        """A new sample at ``now``."""
+        dt = now - self.last
+        if 0.0 < dt < self.period:
+            self.period = dt
+        self.last = now
+
+
+class StaleWatch:
+    """Per input, its Freshness; ``problem(now)`` says which input has been silent for more
+    than ``periods`` of its expected periods, and asks the component to wake up at the
+    first tick at which one would be (``TaskContext.wake_after``), so that an event-driven
+    safety whose trigger stopped still runs the check."""
+
+    def __init__(self, comp: TaskContext) -> None:
+        self.comp = comp
+        self.inputs: dict[str, Freshness] = {}
+
+    def clear(self) -> None:
+        """Forget every input (at start)."""
+        self.inputs = {}
+
+    def arrived(self, port: str, now: float) -> None:
+        """``port`` delivered a new sample at ``now``."""
+        f = self.inputs.get(port)
+        if f is None:
+            self.inputs[port] = Freshness(now)
+        else:
+            f.arrived(now)
+
+    def problem(self, now: float, periods: int) -> str | None:
+        """What is stale (for a trip reason), or None after asking for the next wake-up."""
+        first = math.inf
+        for port, f in self.inputs.items():
+            if f.period == math.inf:     # delivered once: no period to expect
+                continue
+            silent, allowed = now - f.last, periods * f.period
+            if silent > allowed + 1e-9:
+                return (f"no new {port} for {silent:g} s (its period is {f.period:g} s; more "
+                        f"than {periods} periods: the chain upstream stopped)")
+            first = min(first, allowed - silent)
+        if first < math.inf:
+            engine = self.comp.engine
+            self.comp.wake_after(first + (0.5 * engine.clock.dt if engine is not None else 0.0))
+        return None
+
+
+class BoolChecks:
+    """std_msgs/Bool inputs named by a strings property, made at configure.
+
+    A check is armed by its first new ``true`` after start; a new ``false`` on an armed
+    check is a failure (before that, ``false`` means "not ready yet", e.g. the torso
+    encoders not initialised).
+    """
+
+    def __init__(self, comp: TaskContext, doc: str) -> None:
+        self.comp = comp
+        self.doc = doc
+        self.ports: list[InputPort] = []
+        self.armed: set[str] = set()
+
+    def make(self, names: list[str], prop: str) -> None:
+        """(Re)make one input per name, refusing a name that is already a port."""
+        self.remove()
+        comp = self.comp
+        taken = set(comp.ports)
+        for name in names:
+            comp.require(name not in taken, f"{comp.name}: property {prop} names '{name}', which is "
+                         "already a port of this component (or listed twice)")
+            taken.add(name)
+        self.ports = [comp.add_input(name, "std_msgs/Bool", doc=self.doc) for name in names]
+
+    def remove(self) -> None:
+        """Remove every input this made (cleanup)."""
+        for port in self.ports:
+            self.comp.remove_port(port.name)
+        self.ports = []
+
+    def require_connected(self, what: str) -> None:
+        """Refuse to start while one is not connected."""
+        for port in self.ports:
+            self.comp.require(port.connected(), f"{self.comp.name}: {what} input {port.name} is not connected")
+
+    def read(self, now: float, stale: StaleWatch) -> str | None:
+        """Read every check; the first failure (for a trip reason), or None."""
+        failed = None
+        for port in self.ports:
+            status, msg = port.read()
+            if status != NewData:
+                continue
+            stale.arrived(port.name, now)
+            if _flag(msg):
+                self.armed.add(port.name)
+            elif port.name in self.armed and failed is None:
+                failed = port.name
+        return failed
+
+    @property
+    def all_armed(self) -> bool:
+        """True once every check said true since start."""
+        return len(self.armed) == len(self.ports)
+
+
+def _flag(msg: Any) -> bool:
+    return bool(getattr(msg, "data", msg))

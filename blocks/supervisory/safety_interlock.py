@@ -1,0 +1,90 @@
+"""SUPERVISORY::SafetyInterlock: extra checks that cut into a configured Safety's input."""
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+
+from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core.samples import conform
+
+from .checks import STALE_PERIODS, BoolChecks, StaleWatch
+
+log = logging.getLogger("deployer")
+
+
+@component("SUPERVISORY::SafetyInterlock")
+class SafetyInterlock(TaskContext):
+    """Pass a signal into a Safety unchanged while extra checks hold; once one fails, send
+    NaN instead, on which that Safety trips at once.
+
+    A robot's own scripts fix their Safety's inputs at its configure, and its enable,
+    the boards it drives and the supervisor's part error are wired already: a script
+    deployed after them cannot add a check to that Safety. It can re-route one of the
+    Safety's inputs through this component (``Safety.jointErrors.disconnect()``, then
+    the Safety's source into ``in`` and ``out`` into the Safety), so that the robot's
+    own Safety makes the hardware safe, latches, reports the part's error and waits for
+    the operator's restart, exactly as it does for its own limits.
+
+    Each update, on new data on ``in``: the checks (``checks``, one std_msgs/Bool input
+    each, made at configure) are read as the Safety's additional safeties are (armed by
+    a first true, a false after that fails); an input silent for more than
+    ``stale_periods`` of its expected periods fails too. While nothing failed, ``out`` is
+    ``in`` (``vector_size`` elements, by the library's size rule); after a failure,
+    latched until the next start, ``out`` is NaN and ``tripped`` true, and the failure is
+    logged once with its reason. Register it as an enabled peer of the part, so the
+    restart that restarts the Safety restarts it too.
+    """
+
+    vector_size = Property("int", 1, "number of elements passed through", min=1, structural=True)
+    checks = Property("strings", [], "names of the std_msgs/Bool inputs made at configure: each "
+                      "must say true to arm, a false after that cuts", structural=True)
+    stale_periods = Property("int", STALE_PERIODS, "an input silent for more than this many of its "
+                             "expected periods cuts", min=1)
+
+    in_ = Input("doubles", name="in", event=True, size="vector_size",
+                doc="the signal the Safety checks (e.g. its filtered joint errors)")
+    out = Output("doubles", size="vector_size", doc="in while every check holds, NaN once one failed")
+    tripped_out = Output("bool", name="tripped", doc="true once a check failed, until the next start")
+
+    def __init__(self, name: str) -> None:
+        super().__init__(name)
+        self.inputs = BoolChecks(self, "check: true arms it, false after that cuts the signal")
+        self.stale = StaleWatch(self)
+        self.tripped = False
+        self.trip_reason = ""
+
+    def configure_hook(self) -> bool:
+        self.inputs.make(self.checks, "checks")
+        return True
+
+    def start_hook(self) -> bool:
+        self.require(self.in_.connected(), f"{self.name}: input in is not connected")
+        self.inputs.require_connected("check")
+        self.inputs.armed = set()
+        self.stale.clear()
+        self.tripped = False
+        self.trip_reason = ""
+        return True
+
+    def cleanup_hook(self) -> None:
+        self.inputs.remove()
+
+    def update_hook(self) -> None:
+        now = self.time()
+        failed = self.inputs.read(now, self.stale)
+        status, x = self.in_.read()
+        if status == NewData:
+            self.stale.arrived("in", now)
+        if not self.tripped:
+            reason = f"check {failed} delivered false" if failed else self.stale.problem(now, self.stale_periods)
+            if reason:
+                self.tripped = True
+                self.trip_reason = reason
+                targets = ", ".join(ch.input.full_name for ch in self.out.channels) or "nothing"
+                log.error("%s: t=%.4f s: interlock tripped: %s; sending NaN to %s until restarted",
+                          self.name, now, reason, targets)
+        if status == NewData or self.tripped:
+            self.out.write(np.full(self.vector_size, np.nan) if self.tripped
+                           else conform(self, "in", x, self.vector_size))
+        self.tripped_out.write(self.tripped)

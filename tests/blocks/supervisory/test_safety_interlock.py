@@ -1,0 +1,127 @@
+"""SUPERVISORY::SafetyInterlock: the signal passes while every check holds; a failed check
+(or a silent input) sends NaN, latched until a start, so the Safety downstream trips."""
+import logging
+import math
+
+import numpy as np
+import pytest
+
+from blocks.supervisory.safety import Safety
+from blocks.supervisory.safety_interlock import SafetyInterlock
+from deployer.core import Activity, ConnPolicy, Engine, Output, TaskContext, connect
+from deployer.core.errors import PropertyTypeError
+from deployer.core.msgs import Bool
+from harness import Harness
+
+E = np.array([0.1, -0.2, 0.3, 0.0])
+
+
+def make(checks=("no_slip",), **kw):
+    return Harness(SafetyInterlock, {"vector_size": 3, "checks": list(checks)}, **kw)
+
+
+def tick(h, e=E, **checks):
+    for name, v in checks.items():
+        h.feed(name, Bool(data=v))
+    if e is not None:
+        h.feed("in", np.asarray(e, dtype=float))
+    h.step()
+    return h.output("out"), h.output("tripped")
+
+
+def test_passes_the_first_vector_size_elements_while_the_checks_hold():
+    h = make()
+    out, tripped = tick(h, no_slip=True)
+    np.testing.assert_array_equal(out, E[:3])     # the 4-channel error filter's extra element
+    assert tripped is False
+    for _ in range(20):
+        out, tripped = tick(h, no_slip=True)
+    assert tripped is False and np.all(np.isfinite(out))
+
+
+def test_false_before_the_first_true_is_not_ready_not_a_failure():
+    h = make()
+    for _ in range(5):
+        assert tick(h, no_slip=False)[1] is False
+    tick(h, no_slip=True)
+    out, tripped = tick(h, no_slip=False)
+    assert tripped is True and np.isnan(out).all()
+    assert h.comp.trip_reason == "check no_slip delivered false"
+
+
+def test_latched_until_the_next_start(caplog):
+    h = make()
+    tick(h, no_slip=True)
+    with caplog.at_level(logging.ERROR, logger="deployer"):
+        tick(h, no_slip=False)
+        for _ in range(5):
+            out, tripped = tick(h, no_slip=True)
+    assert tripped is True and np.isnan(out).all()
+    assert len([r for r in caplog.records if "interlock tripped" in r.getMessage()]) == 1
+    h.comp.stop()
+    assert h.comp.start()
+    out, tripped = tick(h, no_slip=True)
+    assert tripped is False and np.all(np.isfinite(out))
+
+
+def test_a_silent_check_cuts_after_ten_of_its_periods():
+    h = make()
+    for _ in range(10):
+        tick(h, no_slip=True)
+    for k in range(1, 20):
+        out, tripped = tick(h)                  # `in` keeps coming, the check stopped
+        if tripped:
+            break
+    assert k == 11 and h.comp.trip_reason.startswith("no new no_slip for 0.011 s")
+
+
+def test_structural_properties_cannot_change_while_running_and_start_needs_connections():
+    h = make()
+    with pytest.raises(PropertyTypeError, match="cannot change while uut runs"):
+        h.comp.property("checks").set(["other"])
+    h2 = make(start=False)
+    h2.comp.port("no_slip").disconnect()
+    assert not h2.comp.start() and "check input no_slip is not connected" in h2.comp.last_error
+
+
+class _Source(TaskContext):
+    errors = Output("doubles", size=4)
+    effort = Output("doubles", size=1)
+    ok = Output("std_msgs/Bool")
+
+    def configure_hook(self):
+        self.good = True
+        return True
+
+    def update_hook(self):
+        self.errors.write(E.copy())
+        self.effort.write(np.zeros(1))
+        self.ok.write(Bool(data=self.good))
+
+
+def test_a_cut_trips_the_configured_safety_in_the_same_tick():
+    """The add-on's use: re-route the Safety's joint errors through the interlock."""
+    eng = Engine()
+    src, lock, safety = (eng.add(c) for c in (_Source("Src"), SafetyInterlock("Lock"), Safety("Safety")))
+    eng.set_activity(src, Activity(0.001))
+    for k, v in {"NJ": 3, "NM": 1, "maxJointErrors": [1.0, 1.0, 1.0], "motorSaturations": [10.0]}.items():
+        safety.property(k).set(v)
+    lock.property("vector_size").set(4)
+    lock.property("checks").set(["no_slip"])
+    assert src.configure() and lock.configure() and safety.configure()
+    connect(src.port("errors"), safety.port("jointErrors"), ConnPolicy())   # the robot's wiring
+    connect(src.port("effort"), safety.port("controlEffort"), ConnPolicy())
+    safety.port("jointErrors").disconnect()                                 # the add-on's
+    connect(src.port("errors"), lock.port("in"), ConnPolicy())
+    connect(lock.port("out"), safety.port("jointErrors"), ConnPolicy())
+    connect(src.port("ok"), lock.port("no_slip"), ConnPolicy())
+    assert src.start() and lock.start() and safety.start()
+    for _ in range(5):
+        eng.step()
+    assert safety.port("enable").last is True
+    src.good = False
+    t_cut = eng.now()
+    eng.step()
+    assert safety.tripped and safety.port("enable").last is False
+    assert lock.port("tripped").last is True and math.isclose(eng.now() - t_cut, 0.001)
+    assert "non-finite" in safety.trip_reason
