@@ -15,7 +15,6 @@ From the snapshot this module computes the frequency response of a
 from __future__ import annotations
 
 import contextlib
-import io
 import logging
 import os
 import tempfile
@@ -68,42 +67,42 @@ def deploy(script: str | Path, sets: Sequence[str] = ()) -> dict[str, ComponentS
 
     ``sets`` are ``Comp.prop=VALUE`` overrides, as the deployer's ``--set``.
     """
-    from deployer.cli import Run, parse_args
+    from deployer import Session
+    from deployer.cli import parse_value
     from deployer.core.errors import DeployerError
     from deployer.script.errors import ScriptError
 
     path = Path(script).resolve()
     if not path.exists():
         raise AnalysisError(f"{script}: no such script")
-    argv = [str(path), "--quiet"]
-    for s in sets:
-        argv += ["--set", s]
-    try:
-        run = Run(parse_args(argv))
-    except DeployerError as exc:
-        raise AnalysisError(f"--set: {exc}") from None
-    except SystemExit:
-        raise AnalysisError(f"bad deployer arguments: {argv[1:]}") from None
 
-    def reached() -> None:
+    def reached() -> None:   # a wait inside a block: the deployment is complete there too
         raise _Reached()
-    run.deployer.on_wait = reached
-    run.interp.on_wait = reached
     # the script's print.ln output is not ours to show
-    with tempfile.TemporaryDirectory(prefix="analyze-") as tmp, _in_directory(tmp), _quiet(), \
-            contextlib.redirect_stdout(io.StringIO()):
+    session = Session(out=lambda line: None)
+    session.deployer.on_wait = session.interpreter.on_wait = reached
+    with tempfile.TemporaryDirectory(prefix="analyze-") as tmp, _in_directory(tmp), _quiet():
         try:
+            for item in sets:
+                target, eq, value = item.partition("=")
+                if not eq:
+                    raise AnalysisError(f"--set {item!r}: expected Comp.prop=VALUE")
+                try:
+                    session.set(target, parse_value(value))
+                except DeployerError as exc:
+                    raise AnalysisError(f"--set: {exc}") from None
             try:
-                run.interp.run_file(path)
+                session.load(path)     # a top-level wait ends the load
+                session.check_overrides()
             except ScriptError as exc:
                 if not _caused_by_reached(exc):
                     raise AnalysisError(f"the script failed: {exc}") from None
             except DeployerError as exc:
                 raise AnalysisError(f"the script failed: {exc}") from None
-            return {name: _snapshot(comp) for name, comp in run.engine.components.items()}
+            return {name: _snapshot(comp) for name, comp in session.engine.components.items()}
         finally:
             with contextlib.suppress(Exception):
-                run.engine.shutdown()
+                session.close()
 
 
 def _caused_by_reached(exc: BaseException) -> bool:

@@ -18,12 +18,12 @@ from base_run import run_base
 
 from deployer.batch import run_batch
 
-PHYSICS = "Soem.physics=[base.variation.wheel_radius_std=0.01, base.variation.misalignment_std=0.01]"
+PHYSICS = {"Soem.physics": "[base.variation.wheel_radius_std=0.01, base.variation.misalignment_std=0.01]"}
 
 
 def variant(i: int, duration: float) -> dict[str, Any]:
     """Run variant ``i`` (seed i, imperfect base) for ``duration`` simulated seconds."""
-    f = run_base(duration, seed=i, extra=["--set", PHYSICS])
+    f = run_base(duration, seed=i, sets=PHYSICS)
     return {"seed": i, "sim_seconds": f["sim_seconds"], "norm2": f["norm2"], "tripped": f["tripped"]}
 
 

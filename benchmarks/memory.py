@@ -24,42 +24,36 @@ def _rss_mb() -> float:
 
 def _worker(duration: float, queue: Any) -> None:
     import base_run
-    import deployer.cli as cli
 
     samples: list[tuple[float, float]] = []
 
-    class Recording(base_run._TimedRun):
-        def start_recording(self) -> None:
+    def setup(session: Any) -> None:
+        def start() -> None:   # at the run: every port exists by then
+            if session.records:
+                return
             ports, columns = [], 0
-            for comp in self.engine.components.values():
+            for comp in session.engine.components.values():
                 for p in comp.all_ports():
                     if columns < SIGNALS and p.direction == "out" and p.type == "doubles" and p.size:
                         take = min(p.size, SIGNALS - columns)
                         if take == p.size:
                             ports.append(p.full_name)
                             columns += take
-            self.args.ports = ",".join(ports)
-            self.columns = columns
-            samples.append((self.engine.now(), _rss_mb()))
-            super().start_recording()
+            samples.append((session.engine.now(), _rss_mb()))
+            session.record_to(csv, ports)
             count = [0]
 
             def sample(t: float) -> None:
                 count[0] += 1
                 if count[0] % 1000 == 0:
                     samples.append((t, _rss_mb()))
-            self.engine.tick_hooks.append(sample)
+            session.engine.tick_hooks.append(sample)
+        session.on_run.append(start)
 
     with tempfile.TemporaryDirectory() as tmp:
         csv = os.path.join(tmp, "memory.csv")
-        orig = base_run._TimedRun
-        base_run._TimedRun = Recording  # run_base builds this class
-        try:
-            # the test trajectory lasts 85 s: played in a loop, a run lasts as long as asked
-            f = base_run.run_base(duration, extra=["--record", csv, "--set", "Trajectory.loop=true"],
-                                  workdir=tmp)
-        finally:
-            base_run._TimedRun = orig
+        # the test trajectory lasts 85 s: played in a loop, a run lasts as long as asked
+        f = base_run.run_base(duration, sets={"Trajectory.loop": "true"}, setup=setup, workdir=tmp)
         size = os.path.getsize(csv)
         with open(csv) as fh:
             columns = len(fh.readline().split(",")) - 1

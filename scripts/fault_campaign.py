@@ -3,7 +3,7 @@
 
 Each case deploys sergio/base.ops or sergio/torso.ops unchanged, plays the part's test
 trajectory (thesis 2.4.2 and 3.6.3), injects one fault while the part moves and judges
-the run at the I/O boards (blocks/testing/campaign.py): detected or not and by what,
+the run at the I/O boards (sergio/testing/campaign.py): detected or not and by what,
 time from the fault to the safe state (boards disabled, brakes holding), the largest
 board current from the detection on, false trips. Faults that endanger people (blocked
 or lifted wheel, encoder freeze while moving, disconnected motor) must be safe within
@@ -36,8 +36,8 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 import sergio  # noqa: E402
-from blocks.testing import FaultSpec, Recording, Scenario  # noqa: E402
-from blocks.testing.campaign import (DANGER, INFO, NO_TRIP, STOP, Outcome, assess,  # noqa: E402
+from sergio.testing import FaultSpec, Recording, Scenario  # noqa: E402
+from sergio.testing.campaign import (DANGER, INFO, NO_TRIP, STOP, Outcome, assess,  # noqa: E402
                                      deviation, format_table)
 from deployer.batch import BatchError, BatchOptions  # noqa: E402
 

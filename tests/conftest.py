@@ -1,4 +1,5 @@
-"""Make the shared harness importable as ``from harness import Harness``.
+"""Make the test helpers of ``tests/`` importable (``runtime_parts``, ``user_components``);
+the component harness itself is ``deployer.testing``.
 
 The project root goes first and ``tests/`` last: with ``tests/`` in front, plain
 ``pytest`` would import ``tests/blocks`` as a namespace package instead of ``blocks``.

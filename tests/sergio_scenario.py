@@ -6,7 +6,8 @@ from typing import Any, Callable
 
 import numpy as np
 
-from deployer.cli import Run, parse_args
+from deployer import Session
+from deployer.cli import parse_value
 
 SERGIO = Path(__file__).parents[1] / "sergio"
 
@@ -28,25 +29,29 @@ class Sampler:
         return np.array([np.nan if v is None else v for v in self.rows[name]], dtype=float)
 
 
-def deploy(script: str, *args: str, probes: dict[str, Callable[[Run], Any]] | None = None,
-           tmp: Path | None = None) -> tuple[Run, Sampler]:
-    """Deploy ``sergio/<script>`` with CLI ``args``; run it (its waitForInterrupt runs the
-    engine) while sampling ``probes`` (functions of the Run) every tick."""
+def deploy(script: str, duration: float | None = None, sets: dict[str, str] | None = None,
+           probes: dict[str, Callable[[Session], Any]] | None = None,
+           tmp: Path | None = None) -> tuple[Session, Sampler]:
+    """Deploy ``sergio/<script>`` with ``sets`` (``--set`` values as text) and run it for
+    ``duration`` (None: until it ends itself) while sampling ``probes`` (functions of the
+    Session) every tick. The caller closes the session."""
     import os
     cwd = os.getcwd()
     if tmp is not None:
         os.chdir(tmp)  # the scripts write their logs to the working directory
     try:
-        run = Run(parse_args([str(SERGIO / script), "--quiet", *args]))
-        sampler = Sampler({k: (lambda f=f: f(run)) for k, f in (probes or {}).items()})
-        run.engine.tick_hooks.append(sampler)
-        run.schedule_at()
-        run.interp.run_file(str(SERGIO / script))
+        session = Session(out=lambda line: None)
+        for k, v in (sets or {}).items():
+            session.set(k, parse_value(v))
+        sampler = Sampler({k: (lambda f=f: f(session)) for k, f in (probes or {}).items()})
+        session.engine.tick_hooks.append(sampler)
+        session.load(SERGIO / script)
+        session.run(duration)
     finally:
         os.chdir(cwd)
-    return run, sampler
+    return session, sampler
 
 
-def last(run: Run, port: str) -> Any:
+def last(run: Session, port: str) -> Any:
     """The last sample written on an output port ``Comp.port`` (or ``Comp.svc.port``)."""
     return run.deployer.find_port(port).last

@@ -10,7 +10,7 @@ import scipy.signal
 from analysis.errors import AnalysisError
 from analysis.script import controller_model, deploy, find, matrix, neighbours
 from blocks.filters.controller import Controller
-from harness import Harness
+from deployer.testing import Harness
 from sergio.models.base import kinematic_matrix, torque_matrix
 
 ROOT = Path(__file__).resolve().parents[2]

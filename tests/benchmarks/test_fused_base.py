@@ -8,11 +8,10 @@ import base_run
 def _record(tmp_path, fused):
     path = tmp_path / f"{'fused' if fused else 'plain'}.csv"
 
-    def setup(run):
-        run.engine.fused = fused
+    def setup(session):
+        session.engine.fused = fused
 
-    figures = base_run.run_base(0.3, seed=1, extra=["--record", str(path)], setup=setup,
-                                workdir=str(tmp_path))
+    figures = base_run.run_base(0.3, seed=1, record=str(path), setup=setup, workdir=str(tmp_path))
     return path.read_text(), figures
 
 

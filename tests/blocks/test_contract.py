@@ -446,7 +446,7 @@ def test_read_encoders_takes_at_most_ten_encoders() -> None:
 
 
 def test_gain_start_fails_unless_gain_has_vectorsize_entries() -> None:
-    from harness import Harness
+    from deployer.testing import Harness
     h = Harness(component_type("MATH::Gain"), {"vectorsize": 3, "gain": [1.0, 2.0]}, name="Conversion")
     assert h.configured and not h.started
     assert "Conversion" in h.comp.last_error and "gain" in h.comp.last_error
@@ -492,7 +492,7 @@ def test_soem_nested_ports_resolve_as_scripts_name_them(soem: TaskContext) -> No
 
 def test_tuees030_sample_sizes() -> None:
     """``digitalIns`` (DigitalMsg, 4); ``caliphers`` (AnalogMsg, 2 values)."""
-    from harness import Harness
+    from deployer.testing import Harness
     h = Harness(component_type("soem_master::SoemMasterComponent"), name="Soem", period=0.001)
     assert h.configured and h.started, h.comp.last_error
     for slave in ("Slave_1001", "Slave_1002", "Slave_1003"):

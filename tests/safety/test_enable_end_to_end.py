@@ -12,8 +12,8 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import HealthCheck, given, settings, strategies as st
 
-from blocks.testing import Scenario
-from blocks.testing.strategies import (SERGIO_BASE_FAULTS, dashboard_sequences, emergency_sequences,
+from sergio.testing import Scenario
+from sergio.testing.strategies import (SERGIO_BASE_FAULTS, dashboard_sequences, emergency_sequences,
                                        fault_schedules, twist_streams)
 
 from safety_support import BASE_OPS, TORSO_OPS

@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 from hypothesis import HealthCheck, given, settings
 
-from blocks.testing import FaultSpec, Scenario
-from blocks.testing.campaign import deviation
-from blocks.testing.strategies import frame_loss_schedules
+from sergio.testing import FaultSpec, Scenario
+from sergio.testing.campaign import deviation
+from sergio.testing.strategies import frame_loss_schedules
 
 from safety_support import BASE_OPS
 

@@ -11,8 +11,8 @@ import csv
 import numpy as np
 import pytest
 
-from blocks.testing import FaultSpec, Scenario
-from blocks.testing.campaign import DANGER, assess
+from sergio.testing import FaultSpec, Scenario
+from sergio.testing.campaign import DANGER, assess
 
 from safety_support import BASE_OPS, FAULT_AT, REACTION
 

@@ -1,5 +1,5 @@
 """The reference generators never leave their limits, whatever the stream: the users'
-strategies of blocks.testing.strategies (gaps, bursts, out-of-range and NaN/inf values)
+strategies of sergio.testing.strategies (gaps, bursts, out-of-range and NaN/inf values)
 against ROS::ReadTwistMsg and SOURCES::ReferenceGenerator, run in the test harness.
 
 Beyond the components' own tests this checks, at every silence inside a stream (not
@@ -16,9 +16,9 @@ from hypothesis import given, settings, strategies as st
 
 from blocks.ros.read_twist_msg import ReadTwistMsg
 from blocks.sources.reference_generator import ReferenceGenerator
-from blocks.testing.strategies import signal_vectors, twist_streams
+from sergio.testing.strategies import signal_vectors, twist_streams
 from deployer.core import ConnPolicy, connect
-from harness import Harness
+from deployer.testing import Harness
 
 DT = 0.01
 VMAX, AMAX, INTERVAL = np.array([1.8, 1.0, 3.0]), np.array([0.7, 0.7, 2.0]), 0.2

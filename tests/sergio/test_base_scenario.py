@@ -18,7 +18,7 @@ def base_test(tmp_path_factory):
         "enable": lambda r: last(r, "Safety.enable"),
     })
     yield run, s
-    run.engine.shutdown()
+    run.close()
 
 
 def test_finishes_the_whole_test_without_a_safety_trip(base_test):
@@ -61,10 +61,10 @@ def test_velocity_error_is_in_the_range_the_thesis_shows(base_test):
 @pytest.mark.parametrize("offsets,zero_torque", [([-18.0, -14.0, -8.0, -8.0], True),
                                                  ([0.0, 0.0, 0.0, 0.0], False)])
 def test_amplifier_offsets_compensated_give_zero_torque(tmp_path, offsets, zero_torque):
-    run, _ = deploy("base.ops", "--duration", "0.05", "--set", "Controller.gains=[0.0, 0.0, 0.0]",
-                    "--set", f"Offset.value={offsets}", tmp=tmp_path)
+    run, _ = deploy("base.ops", 0.05, {"Controller.gains": "[0.0, 0.0, 0.0]",
+                                       "Offset.value": str(offsets)}, tmp=tmp_path)
     tau = run.engine.components["Soem"].sim.plants["base"].tau
-    run.engine.shutdown()
+    run.close()
     if zero_torque:
         assert np.all(tau == 0.0)
     else:

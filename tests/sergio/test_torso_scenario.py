@@ -11,13 +11,13 @@ def _bool(msg):
 
 @pytest.fixture(scope="module")
 def start_up(tmp_path_factory):
-    run, s = deploy("torso.ops", "--duration", "1.5", tmp=tmp_path_factory.mktemp("torso"), probes={
+    run, s = deploy("torso.ops", 1.5, tmp=tmp_path_factory.mktemp("torso"), probes={
         "enable": lambda r: _bool(last(r, "Safety.enable")),
         "initialised": lambda r: _bool(last(r, "Calipers.out_safe")),
         "brakes": lambda r: float(r.engine.components["Soem"].sim.plants["torso"].truth()["brakes_holding"].all()),
     })
     yield run, s
-    run.engine.shutdown()
+    run.close()
 
 
 def test_encoders_start_from_the_callipers(start_up):

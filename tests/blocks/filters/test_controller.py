@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from harness import Harness
+from deployer.testing import Harness
 from blocks.filters.controller import Controller
 from filters_support import TS, prewarped, warnings_of
 

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from harness import Harness
+from deployer.testing import Harness
 from blocks.filters.feed_forward import FeedForward
 from filters_support import warnings_of
 

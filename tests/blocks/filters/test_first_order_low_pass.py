@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from harness import Harness
+from deployer.testing import Harness
 from blocks.filters.first_order_low_pass import FirstOrderLowPass
 from filters_support import TS, continuous_at, discrete_at, drive, prewarped, warnings_of
 

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from harness import Harness
+from deployer.testing import Harness
 from blocks.filters.first_order_low_pass import FirstOrderLowPass
 from blocks.filters.lead_lag import LeadLag
 from blocks.filters.pid import PID

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import polynomial as P
 
-from harness import Harness
+from deployer.testing import Harness
 from blocks.filters.polynomials import Polynomials
 from filters_support import drive, warnings_of
 

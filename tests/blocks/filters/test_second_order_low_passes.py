@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from harness import Harness
+from deployer.testing import Harness
 from blocks.filters.second_order_low_passes import SecondOrderLowPasses
 from filters_support import TS, continuous_at, discrete_at, drive, prewarped, warnings_of
 

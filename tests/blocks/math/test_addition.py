@@ -1,7 +1,7 @@
 """MATH::Addition: dynamic ports in1_ev, in2..inN, out; element-wise sum."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.addition import Addition
 from deployer.core import ConnPolicy, Engine, connect

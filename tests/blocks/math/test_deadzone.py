@@ -1,7 +1,7 @@
 """MATH::Deadzone: zero within +-width, shifted by width outside."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.deadzone import Deadzone
 

@@ -1,7 +1,7 @@
 """MATH::Demux: split a vector into consecutive parts."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.demux import Demux
 

@@ -4,7 +4,7 @@ import logging
 import numpy as np
 import pytest
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.gain import Gain
 from deployer.core import State

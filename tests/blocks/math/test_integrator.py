@@ -1,7 +1,7 @@
 """MATH::Integrator: rectangle rule over the engine clock, reset to initial."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.integrator import Integrator
 

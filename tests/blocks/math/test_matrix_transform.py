@@ -1,7 +1,7 @@
 """MATH::MatrixTransform: out = M in, rows as properties function1..functionNrows."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.matrix_transform import MatrixTransform
 

@@ -1,7 +1,7 @@
 """MATH::Mux: concatenation, triggered by in1."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.mux import Mux
 

@@ -1,7 +1,7 @@
 """MATH::Saturation: clamp per element."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.saturation import Saturation
 

@@ -1,7 +1,7 @@
 """MATH::SmallerLarger: one boolean output per element."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.math.smaller_larger import SmallerLarger
 from deployer.core.msgs import Bool

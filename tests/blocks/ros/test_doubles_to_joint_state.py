@@ -7,7 +7,7 @@ import pytest
 from blocks.ros.doubles_to_joint_state import DoublesToJointState
 from deployer.core import ConnectionError_, OutputPort, connect
 from deployer.core.msgs import JointState
-from harness import Harness
+from deployer.testing import Harness
 
 NAMES = ["ankle", "knee", "hip"]
 

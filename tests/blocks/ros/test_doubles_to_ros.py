@@ -7,7 +7,7 @@ import numpy as np
 from blocks.ros.doubles_to_ros import DoublesToROS
 from deployer.core import State
 from deployer.core.msgs import Float64
-from harness import Harness
+from deployer.testing import Harness
 
 
 def test_one_float64_port_per_element():

@@ -6,7 +6,7 @@ import numpy as np
 
 from blocks.ros.doubles_to_twist import DoublesToTwist
 from deployer.core.msgs import Twist
-from harness import Harness
+from deployer.testing import Harness
 
 
 def test_packs_vx_vy_wz():

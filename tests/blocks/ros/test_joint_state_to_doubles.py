@@ -6,7 +6,7 @@ import numpy as np
 
 from blocks.ros.joint_state_to_doubles import JointStateToDoubles
 from deployer.core.msgs import JointState
-from harness import Harness
+from deployer.testing import Harness
 
 
 def js(pos=(), vel=(), eff=()) -> JointState:

@@ -6,7 +6,7 @@ import pytest
 
 from blocks.ros.publish_odometry import PublishOdometry
 from deployer.core.msgs import Odometry
-from harness import Harness
+from deployer.testing import Harness
 
 DT = 0.001
 

@@ -11,7 +11,7 @@ from hypothesis import strategies as st
 from blocks.ros.read_twist_msg import ReadTwistMsg
 from deployer.core import ConnPolicy, State, connect
 from deployer.core.msgs import Twist, Vector3
-from harness import Harness
+from deployer.testing import Harness
 
 DT = 0.01
 # SERGIO's settings (tue-interfaces.md), with a short timeout to keep the tests quick.

@@ -4,7 +4,7 @@ import numpy as np
 from blocks.ros.ros_diagnostics import OK, STALE, RosDiagnostics
 from deployer.core import State
 from deployer.core.msgs import DiagnosticArray
-from harness import Harness
+from deployer.testing import Harness
 
 PROPS = {"statusname": "torso", "NumberOfVectorPorts": 2, "NumberOfBoolPorts": 1}
 NAMES = {"vecname1": "position", "vecname2": "error", "boolname1": "enabled"}

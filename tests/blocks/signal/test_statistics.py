@@ -2,7 +2,7 @@
 import numpy as np
 
 from blocks.signal.statistics import Statistics
-from harness import Harness
+from deployer.testing import Harness
 
 
 def test_figures_of_merit_match_numpy():

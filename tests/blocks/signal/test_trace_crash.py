@@ -11,7 +11,7 @@ import pytest
 from blocks.signal.trace_crash import TraceCrash
 from deployer.core import State, component_type
 from deployer.core.types import lookup_type
-from harness import Harness
+from deployer.testing import Harness
 
 def read(path: Path) -> tuple[list[str], np.ndarray]:
     """The header and the numbers of a TraceCrash file."""

@@ -4,7 +4,7 @@ import csv
 import numpy as np
 
 from blocks.signal.tracing import Tracing
-from harness import Harness
+from deployer.testing import Harness
 
 
 def test_rows_are_the_repr_of_each_number_whatever_the_input_dtype(tmp_path):

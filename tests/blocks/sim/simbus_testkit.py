@@ -149,7 +149,7 @@ def counts(angle: float) -> int:
 
 def rig(tmp_path: Path, d: dict, seed: int = 1, name: str = "Soem", **props: Any) -> Any:
     """A Harness with the SOEM master on bus ``d`` at 1 kHz, configured and started."""
-    from harness import Harness
+    from deployer.testing import Harness
 
     from blocks.soem_master.soem_master_component import SoemMasterComponent
     return Harness(SoemMasterComponent, {"bus": write_bus(tmp_path, d), "seed": seed, **props},

@@ -7,7 +7,7 @@ import pytest
 from blocks.soem.analog_ins_generic import AnalogInsGeneric
 from deployer.core import State
 from deployer.core.msgs import AnalogMsg, Float32MultiArray
-from harness import Harness
+from deployer.testing import Harness
 
 # SERGIO-like: forceSensors of two boards (battery, thermistor, emergency / three emergency lines)
 BASE = {"inport_dimensions": [3, 3], "outport_dimensions": [1, 1, 4],

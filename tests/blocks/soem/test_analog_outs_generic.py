@@ -9,7 +9,7 @@ from blocks.soem.analog_outs_generic import AnalogOutsGeneric
 from deployer.core import State
 from deployer.core.msgs import AnalogMsg
 from deployer.core.types import lookup_type
-from harness import Harness
+from deployer.testing import Harness
 
 BASE = {"numberofinports": 2, "numberofoutports": 2, "input_sizes": [2, 2],
         "output_sizes": [3, 3], "output_positions": [1, 1, 0, 0, 1, 1]}

@@ -3,7 +3,7 @@ import pytest
 
 from blocks.soem.digital_outs import DigitalOuts
 from deployer.core.msgs import DigitalMsg
-from harness import Harness
+from deployer.testing import Harness
 
 
 def lines(h):

@@ -8,7 +8,7 @@ from hypothesis import given, settings, strategies as st
 from blocks.soem.read_encoders import ReadEncoders
 from deployer.core import DeployerError, State
 from deployer.core.msgs import EncoderMsg
-from harness import Harness
+from deployer.testing import Harness
 
 RANGE = 65536
 HALF = RANGE // 2

@@ -1,5 +1,5 @@
 """SOURCES::ConstantBool."""
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.constant_bool import ConstantBool
 

@@ -1,7 +1,7 @@
 """SOURCES::ConstantSignal."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.constant_signal import ConstantSignal
 

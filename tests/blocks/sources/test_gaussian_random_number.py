@@ -2,7 +2,7 @@
 import numpy as np
 from scipy import stats
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.gaussian_random_number import GaussianRandomNumber
 

@@ -5,7 +5,7 @@ import math
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.reference_generator import ReferenceGenerator, clamp_goals, profile_step
 from deployer.core import Activity, ConnPolicy, Engine, State, TaskContext, connect

@@ -3,7 +3,7 @@ import logging
 
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.sine_wave import SineWave
 

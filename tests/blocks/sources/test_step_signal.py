@@ -1,7 +1,7 @@
 """SOURCES::StepSignal: per element step at step_time after start."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.step_signal import StepSignal
 

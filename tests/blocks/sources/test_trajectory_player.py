@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.trajectory_player import (TrajectoryPlayer, lookup_trajectory,
                                               register_trajectory, trajectory_names)

@@ -1,7 +1,7 @@
 """SOURCES::UniformRandomNumber: bounds, repeatability, seeds."""
 import numpy as np
 
-from harness import Harness
+from deployer.testing import Harness
 
 from blocks.sources.uniform_random_number import UniformRandomNumber
 

@@ -9,7 +9,7 @@ from hypothesis import event, given, settings, strategies as st
 from blocks.supervisory.safety import Safety
 from deployer.core import Activity, ConnPolicy, Engine, Input, Output, State, TaskContext, connect
 from deployer.core.msgs import Bool
-from harness import Harness
+from deployer.testing import Harness
 
 MAXE = [1.0, 0.8]
 SAT = [2000.0, 1000.0]

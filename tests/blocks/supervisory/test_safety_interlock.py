@@ -11,7 +11,7 @@ from blocks.supervisory.safety_interlock import SafetyInterlock
 from deployer.core import Activity, ConnPolicy, Engine, Output, TaskContext, connect
 from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import Bool
-from harness import Harness
+from deployer.testing import Harness
 
 E = np.array([0.1, -0.2, 0.3, 0.0])
 

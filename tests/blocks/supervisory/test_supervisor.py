@@ -11,7 +11,7 @@ from blocks.supervisory.supervisor import (CMD_HOMING, CMD_RESET, CMD_RESTART, C
                                            ERROR, HOMING, IDLE, OPERATIONAL, Supervisor)
 from deployer.core import ConnPolicy, DeployerError, LookupFailed, State, TaskContext, connect
 from deployer.core.msgs import Bool, DiagnosticArray, EncoderMsg
-from harness import Harness
+from deployer.testing import Harness
 
 DT = 0.01  # the supervisor's period, and the base tick of these tests
 

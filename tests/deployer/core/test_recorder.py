@@ -74,7 +74,7 @@ def test_every_n_ticks_and_flush_keeps_rows(tmp_path):
 
 
 def test_tracing_component_streams_and_names_sources(tmp_path):
-    from harness import Harness
+    from deployer.testing import Harness
     from blocks.signal.tracing import Tracing
     h = Harness(Tracing, {"vector_sizes": [2.0, 1.0], "filename": str(tmp_path / "trace.csv")})
     assert h.started

@@ -7,7 +7,7 @@ import pytest
 
 from deployer.core import Activity, Engine, TaskContext, connect
 from deployer.core.msgs import JointState
-from harness import Harness
+from deployer.testing import Harness
 from sergio.custom.conversion_spindle_angle import ConversionSpindleAngle
 
 NAMES = ["ankle_joint", "knee_joint", "hip_joint"]

@@ -5,7 +5,7 @@ import math
 import numpy as np
 
 from deployer.core.msgs import AnalogMsg, Bool
-from harness import Harness
+from deployer.testing import Harness
 from sergio.custom.init_calipher_to_spindle import InitCalipherToSpindle
 
 OFFSETS = [-0.22986, -0.22312]  # SERGIO's offset_caliphers, board order (trunk, leg)

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from deployer.core import State
-from harness import Harness
+from deployer.testing import Harness
 from sergio.custom import torso_kinematics as tk
 from sergio.custom.torso_feed_forward import TorsoFeedForward, _sign, trunk_force
 

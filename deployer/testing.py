@@ -1,4 +1,13 @@
-"""The shared test harness: one component in an engine, inputs fed, outputs captured."""
+"""Testing one component: ``Harness`` puts it alone in an engine, feeds its inputs from
+driver ports and captures every sample it writes. The project's own tests use it; so can
+yours, without the checkout::
+
+    from deployer.testing import Harness
+    h = Harness(MyGain, {"vectorsize": 2, "gain": [2.0, 3.0]})
+    h.feed("in", np.array([1.0, 1.0]))
+    h.step()
+    assert h.output("out").tolist() == [2.0, 3.0]
+"""
 from __future__ import annotations
 
 from typing import Any

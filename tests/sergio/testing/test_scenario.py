@@ -1,4 +1,4 @@
-"""blocks.testing.scenario: a script deployed, inputs fed on schedule, arrays back."""
+"""sergio.testing.scenario: a script deployed, inputs fed on schedule, arrays back."""
 from __future__ import annotations
 
 import textwrap
@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from blocks.testing import FaultSpec, Scenario, first_true, ticks
+from sergio.testing import FaultSpec, Scenario, first_true, ticks
 from deployer.core.msgs import Twist, Vector3
 from deployer.script.errors import ScriptError
 

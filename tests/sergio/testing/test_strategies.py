@@ -1,4 +1,4 @@
-"""blocks.testing.strategies: each strategy draws what its docstring promises."""
+"""sergio.testing.strategies: each strategy draws what its docstring promises."""
 from __future__ import annotations
 
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 from hypothesis import given, settings, strategies as st
 
-from blocks.testing.strategies import (DASHBOARD_CODES, SERGIO_BASE_FAULTS, SERGIO_FAULTS, WILD_VALUES,
+from sergio.testing.strategies import (DASHBOARD_CODES, SERGIO_BASE_FAULTS, SERGIO_FAULTS, WILD_VALUES,
                                        dashboard_sequences, emergency_sequences, fault_schedules,
                                        frame_loss_bursts, frame_loss_schedules, joint_state_streams,
                                        signal_streams, signal_values, signal_vectors, twist_streams)

@@ -19,7 +19,7 @@ from __future__ import annotations
 import logging
 import math
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -210,24 +210,27 @@ class _LogTap(logging.Handler):
 
 
 class Scenario:
-    """One deployment of ``script`` (and ``more_scripts``), with scheduled inputs.
+    """One deployment of ``script`` (and ``more_scripts``, run after it in one deployer
+    named ``name``, as ``deployer NAME -s a.ops -s b.ops``), with scheduled inputs.
 
     ``sets``: property overrides, as the deployer's ``--set`` (they win over the
     script). ``record``: ports to record every tick (``"Comp.port"``); every Safety's
-    ``enable`` is recorded too. ``seed``: the deployer's ``--seed``. The script's
-    ``waitForInterrupt()`` is where the scenario runs; a script without one is run
-    after it has been read. Schedule inputs before ``run``.
+    ``enable`` is recorded too. ``seed``: the deployer's ``--seed``. The scripts are
+    loaded (``deployer.Session.load``: each up to its top-level ``waitForInterrupt()``),
+    then the scenario runs, then the rest of each script. Schedule inputs before ``run``.
+    Actions and watches get the ``deployer.Session``.
     """
 
     def __init__(self, script: str | Path, *more_scripts: str | Path, sets: dict[str, Any] | None = None,
                  record: Iterable[str] = (), seed: int = 0, quiet: bool = True,
-                 capture_log: bool = True) -> None:
-        self.scripts = [Path(script), *map(Path, more_scripts)]
+                 capture_log: bool = True, name: str = "Deployer") -> None:
+        self.scripts = [script, *more_scripts]
         self.sets = dict(sets or {})
         self.record_ports = list(record)
         self.seed = seed
         self.quiet = quiet
         self.capture_log = capture_log
+        self.name = name
         self._actions: list[tuple[float, Callable[[Any], None]]] = []
         self._faults: list[FaultSpec] = []
         self._topics_taken: set[str] = set()
@@ -237,11 +240,11 @@ class Scenario:
 
     # -- inputs ------------------------------------------------------------------------
     def at(self, t: float, action: Callable[[Any], None] | str) -> Scenario:
-        """At time ``t`` run ``action(run)`` (``run``: the ``deployer.cli.Run``), or a
+        """At time ``t`` run ``action(session)`` (``session``: the ``deployer.Session``), or a
         script statement such as ``'Supervisor.StopBodyPart("base")'``."""
         if isinstance(action, str):
             stmt = action
-            action = lambda run: run.interp.eval_statement(stmt)  # noqa: E731
+            action = lambda session: session.statement(stmt)  # noqa: E731
         self._actions.append((float(t), action))
         return self
 
@@ -300,62 +303,48 @@ class Scenario:
 
     # -- running -----------------------------------------------------------------------
     def run(self, duration: float) -> Recording:
-        """Deploy, run ``duration`` simulated seconds from the first wait, shut down; the
-        recording holds every tick. Exceptions of components are recorded, not raised;
-        a script error raises."""
-        from deployer.cli import Run, parse_args
-        argv = [str(self.scripts[0]), "--duration", repr(float(duration)), "--seed", str(self.seed)]
-        for s in self.scripts[1:]:
-            argv += ["-s", str(s)]
-        for k, v in self.sets.items():
-            argv += ["--set", f"{k}={_yaml(v)}"]
-        if self.quiet:
-            argv.append("--quiet")
-        run = Run(parse_args(argv))
-        self.run_obj = run
+        """Deploy, run ``duration`` simulated seconds, shut down; the recording holds every
+        tick. Exceptions of components are recorded, not raised; a script error raises."""
         rec = Recording()
         rec.faults = list(self._faults)
-        run.deployer._out = rec.output.append
+        session = self._session(rec.output.append, duration)
+        self.run_obj = session
         logger = logging.getLogger("deployer")
         saved_level, saved_propagate = logger.level, logger.propagate
-        tap = _LogTap(run.engine.now, rec.log, logger.getEffectiveLevel()) if self.capture_log else None
+        tap = _LogTap(session.engine.now, rec.log, logger.getEffectiveLevel()) if self.capture_log else None
         if tap is not None:
             logger.addHandler(tap)
             logger.propagate = False   # the tap passes on what would have been shown
             logger.setLevel(min(logger.getEffectiveLevel(), logging.INFO))
-        probe: _Probe | None = None
-
-        def on_wait() -> None:
-            nonlocal probe
-            if run.ran:
-                return
-            run.ran = True
-            probe = self._arm(run, rec)
-            run.engine.run(duration)
-
-        run.deployer.on_wait = on_wait
-        run.interp.on_wait = on_wait
+        probes: list[_Probe] = []
+        session.on_run.append(lambda: probes.append(self._arm(session, rec)) if not probes else None)
         try:
             for path in self.scripts:
-                run.interp.run_file(path)
-            if not run.ran:
-                on_wait()
+                session.load(path)
+            session.run(duration)
         finally:
             try:
-                run.engine.shutdown()
+                session.close()
             finally:
                 if tap is not None:
                     logger.removeHandler(tap)
-                    logger.setLevel(saved_level)
-                    logger.propagate = saved_propagate
-        if probe is not None:
-            probe.finish(rec)
-        rec.exceptions = list(run.engine.exceptions)
-        rec.finish_reason = run.engine.finish_reason
+                logger.setLevel(saved_level)
+                logger.propagate = saved_propagate
+        if probes:
+            probes[0].finish(rec)
+        rec.exceptions = list(session.engine.exceptions)
+        rec.finish_reason = session.engine.finish_reason
         return rec
 
+    def _session(self, out: Callable[[str], None], duration: float) -> Any:
+        from deployer import Session
+        session = Session(self.name, seed=self.seed, wait_duration=duration, out=out)
+        for k, v in self.sets.items():
+            session.set(k, v)
+        return session
+
     def _arm(self, run: Any, rec: Recording) -> _Probe:
-        engine = run.engine
+        engine = run.engine  # run: the deployer.Session
         for port in self._muted:
             p = run.deployer.find_port(port)
             p.sinks = [s for s in p.sinks if not hasattr(s, "publishers")]
@@ -388,6 +377,7 @@ class Scenario:
             action(run)
         except DeployerError as exc:
             log.error("scenario: scheduled action at t=%.4f s failed: %s", run.engine.now(), exc)
+            run.failures.append((run.engine.now(), getattr(action, "__name__", "action"), str(exc)))
 
     def _feed(self, run: Any, port: str, sample: Any) -> None:
         engine = run.engine
@@ -405,20 +395,15 @@ class Scenario:
     def fault_kinds(self) -> dict[str, list[str]]:
         """The fault kinds and targets of the script's simulated bus (deploys it, runs
         nothing)."""
-        from deployer.cli import Run, parse_args
-        argv = [str(self.scripts[0]), "--duration", "0", "--quiet"]
-        for k, v in self.sets.items():
-            argv += ["--set", f"{k}={_yaml(v)}"]
-        run = Run(parse_args(argv))
-        run.deployer._out = lambda line: None
-        run.deployer.on_wait = run.interp.on_wait = lambda: None
+        session = self._session(lambda line: None, 0.0)
+        session.deployer.on_wait = session.interpreter.on_wait = lambda: None
         try:
             for path in self.scripts:
-                run.interp.run_file(path)
-            soem = _find_soem(run.engine)
+                session.load(path)
+            soem = _find_soem(session.engine)
             return soem.sim.fault_kinds() if soem is not None and soem.sim is not None else {}
         finally:
-            run.engine.shutdown()
+            session.close()
 
 
 class _Probe:
@@ -522,14 +507,6 @@ def _find_soem(engine: Any) -> Any:
         if c.type_name == "soem_master::SoemMasterComponent" and getattr(c, "sim", None) is not None:
             return c
     return None
-
-
-def _yaml(value: Any) -> str:
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return "[" + ", ".join(_yaml(v) for v in value) + "]"
-    return str(value)
 
 
 def ticks(start: float, stop: float, dt: float = 0.001) -> np.ndarray:
