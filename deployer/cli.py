@@ -168,10 +168,13 @@ def _validate(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
             p.error(f"--set {item!r}: expected Comp.prop=VALUE")
     if args.record:
         path = Path(args.record)
+        existed = path.exists()
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
             with open(path, "a"):
                 pass
+            if not existed:
+                path.unlink()     # so that the summary can say whether the run replaced a file
         except OSError as exc:
             p.error(f"--record {args.record}: cannot write there: {exc.strerror or exc}")
 

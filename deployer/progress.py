@@ -47,7 +47,8 @@ class Progress:
         text = f"simulated {sim:.1f} s" + (f" of {end:.1f} s" if end is not None else "")
         text += f", {factor:.1f}x real time"
         if end is not None and factor > 0:
-            text += f", about {max(end - sim, 0.0) / factor:.0f} s to go"
+            left = max(end - sim, 0.0) / factor
+            text += f", about {left:.0f} s to go" if left >= 10 else f", about {left:.1f} s to go"
         return text
 
     def _show_bar(self, sim: float, end: float | None, factor: float) -> None:

@@ -105,9 +105,9 @@ class SoemMasterComponent(TaskContext):
         if not self._announced:
             self._announced = True
             plants = ", ".join(f"{n}: {note}" for n, note in sim.plant_notes.items())
-            log.warning("%s: no EtherCAT master on %s (%s): the simulated bus %s stands in "
-                        "(slaves %s; plants %s)", self.name, self.ifname, reason, path,
-                        ", ".join(self._slaves), plants)
+            log.warning("%s: no EtherCAT master on %s: using the simulated bus (%s; slaves %s; "
+                        "plants %s). Why no real master: %s", self.name, self.ifname, path,
+                        ", ".join(self._slaves), plants, reason)
         return True
 
     def _with_physics(self, spec: Any) -> Any:

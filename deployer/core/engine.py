@@ -157,7 +157,10 @@ class Engine:
                     late.append(data["port"])
             if late and late != self._reported_cuts:
                 self._reported_cuts = late
-                log.info("feedback read one tick late at: %s", ", ".join(sorted(late)))
+                log.info("%s close%s a feedback loop, so %s the value of the previous tick "
+                         "(one period late, as on the real robot, where each component runs "
+                         "in turn)", ", ".join(sorted(late)), "s" if len(late) == 1 else "",
+                         "it reads" if len(late) == 1 else "each reads")
             return g
         names = [a for a, _ in cycle] + [cycle[0][0]]
         raise ScheduleError(

@@ -66,7 +66,8 @@ def test_logs_once_that_the_simulated_bus_stands_in(tmp_path, caplog):
     h.comp.stop()
     h.comp.cleanup()
     assert h.comp.configure()
-    notes = [r for r in caplog.records if "simulated bus" in r.getMessage() and "stands in" in r.getMessage()]
+    notes = [r for r in caplog.records if "no EtherCAT master on" in r.getMessage()
+             and "using the simulated bus" in r.getMessage()]
     assert len(notes) == 1
     assert "eth0" in notes[0].getMessage()
 
