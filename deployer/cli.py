@@ -157,6 +157,12 @@ def _numbers(value: Any) -> Any:
 
 def _validate(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     """What can be refused before anything is deployed (exit 2)."""
+    if args.DeployerName is not None:
+        from .deployment import check_name
+        try:
+            check_name(args.DeployerName)
+        except DeployerError as exc:
+            p.error(f"--DeployerName: {exc}")
     for t, stmt in args.at:
         when = _at_time(p, t, stmt)
         if args.duration is not None and when > args.duration + 1e-9:

@@ -21,6 +21,23 @@ from .services import ROS_TRANSPORT, SERVICES
 log = logging.getLogger("deployer")
 
 
+def check_name(name: Any) -> None:
+    """Refuse a component name a script could not use: empty, not printable (control
+    characters, a newline), or with a dot or a quote (``Comp.port`` would not find it)."""
+    if not isinstance(name, str) or not name:
+        raise DeployerError(f"a component name must be a non-empty string, got {name!r}")
+    bad = next((c for c in name if not c.isprintable() or c in ".\"'" or c.isspace()), None)
+    if bad is not None:
+        raise DeployerError(f"component name {name!r}: {_char(bad)} is not allowed (names are printable, "
+                            "without spaces, dots or quotes, so that scripts can address them)")
+
+
+def _char(c: str) -> str:
+    if c.isspace() and c != " ":
+        return f"the control character {c!r}"
+    return {" ": "a space", ".": "a dot", '"': "a quote", "'": "a quote"}.get(c, f"the character {c!r}")
+
+
 class Deployer(TaskContext):
     """Loads components, gives them activities, connects their ports (RTT's
     DeploymentComponent). Every loaded component is its peer."""
@@ -29,6 +46,7 @@ class Deployer(TaskContext):
 
     def __init__(self, name: str = "Deployer", engine: Engine | None = None,
                  out: Callable[[str], None] | None = None) -> None:
+        check_name(name)
         super().__init__(name)
         self.engine_ = engine or Engine()
         self.environment: dict[str, str] = dict(os.environ)
@@ -96,6 +114,7 @@ class Deployer(TaskContext):
     # -- the script verbs --------------------------------------------------------------
     def load_component(self, name: str, type_name: str) -> bool:
         """Create a component of a registered type."""
+        check_name(name)
         if name in self.engine_.components or name == self.name:
             raise DeployerError(f"a component named '{name}' already exists")
         comp = component_type(type_name)(name)

@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import csv
 import logging
+import os
 import sys
 import tempfile
 from dataclasses import dataclass, field
@@ -38,7 +39,7 @@ if str(ROOT) not in sys.path:
 import sergio  # noqa: E402
 from sergio.testing import FaultSpec, Recording, Scenario  # noqa: E402
 from sergio.testing.campaign import (DANGER, INFO, NO_TRIP, STOP, Outcome, assess,  # noqa: E402
-                                     deviation, format_table)
+                                     deviation, format_side_by_side, format_table)
 from deployer.batch import BatchError, BatchOptions  # noqa: E402
 
 DT = 0.001          # [s] SERGIO's loop period
@@ -47,30 +48,54 @@ REACTION = 0.100    # [s] faults that endanger people: safe within this
 
 @dataclass
 class Part:
-    """One of SERGIO's loops and how the campaign drives it."""
+    """One of SERGIO's loops, the scripts that deploy it, and how the campaign drives it."""
     name: str
-    script: str               # a script of the sergio package
+    scripts: list[str]        # scripts of the sergio package, run in order in one deployer
     fault_at: float           # [s] when the faults start: the part is moving then
     window: float             # [s] run this long after the fault start (short mode)
     full: float               # [s] the whole test trajectory
     errors: str               # the port the Safety checks the errors on
     effort: str               # the control effort the Safety checks
     record: list[str] = field(default_factory=list)
+    safety: str = "Safety"    # the Safety whose enable drives the part's boards
+    part: str = "base"        # the supervisor's body part
+    wheels: str = ""          # the wheel speeds (base): the notes show the slip w1 - w2 + w3 - w4
+    deployer: str = "Deployer"
+    sets: dict[str, str] = field(default_factory=dict)   # --set values (log files to a tmp folder)
+    fault_len: float = 0.5    # [s] how long a dangerous fault lasts
+    required: bool = True     # False: shown for comparison, its requirements do not set the exit status
 
     @property
-    def path(self) -> Path:
-        """The script in the sergio package of the machine that asks: a cluster worker
+    def paths(self) -> list[Path]:
+        """The scripts in the sergio package of the machine that asks: a cluster worker
         runs its own copy (the caller's path may not exist there)."""
-        return Path(sergio.__file__).parent / self.script
+        return [Path(sergio.__file__).parent / s for s in self.scripts]
 
 
-BASE = Part("base", "base.ops", fault_at=2.2, window=0.5, full=85.0,
-            errors="ErrorFilter.out", effort="Addition.out",
-            record=["Controller.jointErrors", "ErrorFilter.out", "Addition.out", "SlipIndicator.out",
-                    "Encoders.vel"])
-TORSO = Part("torso", "torso.ops", fault_at=2.0, window=0.5, full=34.0,
-             errors="Controller.jointErrors", effort="OutputLimit.out",
-             record=["Controller.jointErrors", "OutputLimit.out", "Encoders.out"])
+BASE = Part("base", ["base.ops"], fault_at=2.2, window=0.5, full=85.0,
+            errors="ErrorFilter.out", effort="Addition.out", wheels="Encoders.vel",
+            record=["Controller.jointErrors", "ErrorFilter.out", "Addition.out", "Encoders.vel"],
+            sets={"Log.filename": "{tmp}/base_log.csv"})
+TORSO = Part("torso", ["torso.ops"], fault_at=2.0, window=0.5, full=34.0,
+             errors="Controller.jointErrors", effort="OutputLimit.out", part="spindle",
+             record=["Controller.jointErrors", "OutputLimit.out", "Encoders.out"],
+             sets={"Log.filename": "{tmp}/torso_log.csv"})
+#: The robot's own base deployment (sergio/robot, in the style of its real scripts), as
+#: its launch file runs it, alone and with the project's safety add-on.
+_ROBOT = ["robot/soem.ops", "robot/base_controller.ops", "robot/drive_base_test.ops"]
+_ROBOT_RECORD = ["BASE_Controller.jointErrors", "BASE_ErrorFilter.out", "BASE_Addition.out",
+                 "BASE_ReadEncoders.vel"]
+# a dangerous fault lasts 1.2 s here: long enough to show what the robot's own limits
+# (saturation for 1 s, the motor's temperature) catch, and when
+ROBOT = Part("robot base", _ROBOT, fault_at=2.2, window=1.5, full=85.0, errors="BASE_ErrorFilter.out",
+             effort="BASE_Addition.out", record=_ROBOT_RECORD, safety="BASE_Safety",
+             wheels="BASE_ReadEncoders.vel", deployer="HARDWARE", fault_len=1.2, required=False)
+ROBOT_ADDON = Part("robot base + add-on", [*_ROBOT[:2], "safety_addon.ops", _ROBOT[2]], fault_at=2.2,
+                   window=1.5, full=85.0, errors="BASE_ErrorFilter.out", effort="BASE_Addition.out",
+                   record=_ROBOT_RECORD, safety="BASE_Safety", wheels="BASE_ReadEncoders.vel",
+                   deployer="HARDWARE", fault_len=1.2)
+#: The two configurations the campaign prints side by side.
+COMPARED = (ROBOT, ROBOT_ADDON)
 
 
 @dataclass
@@ -105,14 +130,14 @@ def _cases(p: Part, drives: list[Case], heartbeat: str, others: tuple[Case, ...]
 
 
 def base_cases(p: Part) -> list[Case]:
-    f = p.fault_at
+    f, n = p.fault_at, p.fault_len
     return _cases(p, [
-        Case(p, "encoder_freeze wheel1", [FaultSpec("encoder_freeze", "wheel1", f, 0.5)], DANGER),
+        Case(p, "encoder_freeze wheel1", [FaultSpec("encoder_freeze", "wheel1", f, n)], DANGER),
         Case(p, "encoder_jump wheel1 1000 counts", [FaultSpec("encoder_jump", "wheel1", f, 0.2)], INFO),
-        Case(p, "wheel_blocked wheel1", [FaultSpec("wheel_blocked", "wheel1", f, 0.5)], DANGER),
-        Case(p, "wheel_lifted wheel1", [FaultSpec("wheel_lifted", "wheel1", f, 0.5)], DANGER),
-        Case(p, "wheel_lifted wheel3", [FaultSpec("wheel_lifted", "wheel3", f, 0.5)], DANGER),
-        Case(p, "motor_disconnected wheel1", [FaultSpec("motor_disconnected", "wheel1", f, 0.5)], DANGER),
+        Case(p, "wheel_blocked wheel1", [FaultSpec("wheel_blocked", "wheel1", f, n)], DANGER),
+        Case(p, "wheel_lifted wheel1", [FaultSpec("wheel_lifted", "wheel1", f, n)], DANGER),
+        Case(p, "wheel_lifted wheel3", [FaultSpec("wheel_lifted", "wheel3", f, n)], DANGER),
+        Case(p, "motor_disconnected wheel1", [FaultSpec("motor_disconnected", "wheel1", f, n)], DANGER),
         Case(p, "amplifier_offset wheel1 100 bits", [FaultSpec("amplifier_offset", "wheel1", f, 0.5)], INFO),
     ], heartbeat="Slave_1001")
 
@@ -140,24 +165,28 @@ def _supervisor_watches(sc: Scenario, part_name: str) -> None:
 
 
 def run_case(case: Case, full: bool, seed: int) -> Recording:
-    """Deploy the case's script with its fault and run it (the script's log goes to a
+    """Deploy the case's scripts with its fault and run it (the scripts' files go to a
     temporary directory of its own: runs in parallel must not share it)."""
     logging.getLogger("deployer").setLevel(logging.ERROR)   # also on a worker: the table says what happened
     with tempfile.TemporaryDirectory(prefix="fault_campaign_") as tmp:
-        return _run_case(case, full, seed, Path(tmp))
+        here = os.getcwd()
+        os.chdir(tmp)      # a script's own files (the robot's trace) land here
+        try:
+            return _run_case(case, full, seed, Path(tmp))
+        finally:
+            os.chdir(here)
 
 
 def _run_case(case: Case, full: bool, seed: int, logdir: Path) -> Recording:
     p = case.part
-    sets = {"Log.filename": str(logdir / f"{p.name}_log.csv")}
-    sc = Scenario(p.path, sets=sets, record=p.record, seed=seed)
+    sets = {k: v.format(tmp=logdir) for k, v in p.sets.items()}
+    sc = Scenario(*p.paths, sets=sets, record=p.record, seed=seed, name=p.deployer)
     sc.faults(case.faults)
     for t, stmt in case.actions:
         sc.at(t, stmt)
-    part_name = "base" if p.name == "base" else "spindle"
-    _supervisor_watches(sc, part_name)
+    _supervisor_watches(sc, p.part)
     soem = lambda run: run.engine.components["Soem"].sim  # noqa: E731
-    if p.name == "base":
+    if p.wheels:
         sc.watch("wheel_speeds", lambda run: soem(run).plants["base"].truth()["wheel_speeds"])
         sc.watch("robot_velocity", lambda run: soem(run).plants["base"].truth()["velocity"])
     else:
@@ -181,8 +210,9 @@ def note_for(case: Case, rec: Recording, baseline: Recording | None) -> str:
         return (f"{p.errors} peak {np.array2string(peak, precision=4)} (changed by up to "
                 f"{np.array2string(de, precision=4)}), {p.effort} changed by up to "
                 f"{np.array2string(du, precision=0)} bits")
-    if p.name == "base":
-        s = np.nanmax(np.abs(rec.signals["SlipIndicator.out"][k0:, 0]))
+    if p.wheels:
+        v = rec.signals[p.wheels][k0:]
+        s = np.nanmax(np.abs(v[:, 0] - v[:, 1] + v[:, 2] - v[:, 3]))
         w = rec.signals["wheel_speeds"]
         i = int(f.target[-1]) - 1 if f.target.startswith("wheel") else 0
         return (f"max |slip| {s:.2f} rad/s; wheel{i + 1} true speed {w[k0, i]:.2f} -> "
@@ -227,7 +257,7 @@ def baseline(job: Job) -> tuple[Outcome, Recording]:
     """The fault-free run of a part: its outcome and the reference of the part's notes."""
     case, p = job.case, job.case.part
     rec = run_case(case, job.full, job.seed)
-    out = assess(rec, f"{p.name}: {case.name}", None, NO_TRIP, note=note_for(case, rec, None))
+    out = assess(rec, f"{p.name}: {case.name}", None, NO_TRIP, safety=p.safety, note=note_for(case, rec, None))
     return out, _reference(rec, p)
 
 
@@ -241,7 +271,7 @@ def judge(job: Job) -> Outcome:
     detectors = {"supervisor: part left Operational": rec["part_not_operational"] > 0.5,
                  "supervisor: bus down (heartbeat)": rec["bus_down"] > 0.5}
     end = max(f.start + f.duration for f in case.faults)
-    out = assess(rec, f"{p.name}: {case.name}", start, case.category, reaction=REACTION,
+    out = assess(rec, f"{p.name}: {case.name}", start, case.category, safety=p.safety, reaction=REACTION,
                  detectors=detectors, note=note_for(case, rec, job.reference), end=end)
     if case.actions:    # an operator's stop: safe from the stop on
         out.by = out.by if out.detected else "operator stop"
@@ -251,7 +281,9 @@ def judge(job: Job) -> Outcome:
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0],
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--part", choices=["base", "torso", "all"], default="all")
+    ap.add_argument("--part", choices=["base", "torso", "robot", "all"], default="all",
+                    help="base, torso: our own scripts; robot: the robot's base scripts alone and "
+                         "with sergio/safety_addon.ops, side by side")
     ap.add_argument("--only", help="comma-separated words: run only the cases whose name has one")
     ap.add_argument("--full", action="store_true", help="play every test trajectory to its end")
     ap.add_argument("--seed", type=int, default=0)
@@ -261,14 +293,16 @@ def main(argv: list[str] | None = None) -> int:
     logging.basicConfig(level=logging.WARNING, format="[deployer] %(message)s")
     logging.getLogger("deployer").setLevel(logging.ERROR)   # the table says what happened
 
-    parts = {"base": [BASE], "torso": [TORSO], "all": [BASE, TORSO]}[args.part]
+    parts = {"base": [BASE], "torso": [TORSO], "robot": list(COMPARED),
+             "all": [BASE, TORSO, *COMPARED]}[args.part]
     words = [w.strip() for w in args.only.split(",")] if args.only else []
     plan: list[tuple[Part, list[Case], Case]] = []     # part, selected cases, its fault-free case
     for p in parts:
-        if not p.path.exists():
-            print(f"{p.name}: {p.path} not found, skipped")
+        missing = [str(x) for x in p.paths if not x.exists()]
+        if missing:
+            print(f"{p.name}: {', '.join(missing)} not found, skipped")
             continue
-        cases = base_cases(p) if p.name == "base" else torso_cases(p)
+        cases = base_cases(p) if p.wheels else torso_cases(p)
         selected = [c for c in cases if not words or any(w in c.name for w in words)]
         if selected:
             plan.append((p, selected, cases[0]))
@@ -287,11 +321,18 @@ def main(argv: list[str] | None = None) -> int:
         if not words or any(not c.faults for c in selected):
             results.append((p, free))
         results += [(p, next(judged)) for c in selected if c.faults]
-    ok = all(o.ok for _, o in results)
+    ok = all(o.ok for p, o in results if p.required)
 
+    ours = [o for p, o in results if p not in COMPARED]
+    compared = [[o for p, o in results if p is q] for q in COMPARED]
     outcomes = [o for _, o in results]
-    print()
-    print(format_table(outcomes))
+    if ours:
+        print()
+        print(format_table(ours))
+    if all(compared):
+        print()
+        print(format_side_by_side(*compared, titles=[q.name for q in COMPARED],
+                                  prefixes=[f"{q.name}: " for q in COMPARED]))
     print()
     for o in outcomes:
         if o.note:

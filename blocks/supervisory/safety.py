@@ -150,7 +150,7 @@ class Safety(TaskContext):
             self._trip(f"{port} delivered {got} values, fewer than {prop} = {size}")
             return None
         if not all(map(math.isfinite, v.tolist())):  # all_finite, knowing v is 1-D float
-            self._trip(f"{port} delivered non-finite values {list(v)}")
+            self._trip(f"{port} delivered non-finite values {v.tolist()}")
             return None
         return v
 

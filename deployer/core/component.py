@@ -65,6 +65,8 @@ class TaskContext(Service):
         self.last_error = ""
         self.property_aliases: dict[str, str] = {}
         self.pinned: dict[str, Any] = {}
+        #: Structural properties written since the last configure (start refuses then).
+        self.configured_with_stale: set[str] = set()
         self._reported: dict[str, str] = {}  # report_once: problem key -> when it is forgotten
         self._declare()
         self.add_lifecycle_operations()
@@ -184,6 +186,11 @@ class TaskContext(Service):
         """True in Running and RunTimeError: property writes are then checked (Property)."""
         return self.state is State.Running or self.state is State.RunTimeError
 
+    @builtins.property
+    def is_configured(self) -> bool:
+        """True in Stopped (configured, not running)."""
+        return self.state is State.Stopped
+
     def check_properties(self, structural_only: bool = False) -> None:
         """Raise LifecycleError naming the first property whose value breaks its declaration
         (``Property.size``, ``finite``, ``min`` ...); the core calls it before configure
@@ -197,9 +204,16 @@ class TaskContext(Service):
 
     def _configure_checked(self) -> bool | None:
         self.check_properties(structural_only=True)
-        return self.configure_hook()
+        ok = self.configure_hook()
+        if ok is not False:
+            self.configured_with_stale.clear()
+        return ok
 
     def _start_checked(self) -> bool | None:
+        if self.configured_with_stale:
+            names = ", ".join(sorted(self.configured_with_stale))
+            raise LifecycleError(f"{self.name}: {names} changed since configure, which shapes the "
+                                 "component from them: configure again before start")
         self.check_properties()
         return self.start_hook()
 

@@ -160,7 +160,7 @@ def _numbers(type_name: str, value: Any) -> list[tuple[int | None, float]]:
 
 def joined(what: str, problem: str) -> str:
     """``what`` and a ``Property.problem``: ``property G.gain[1] = nan is not ...``."""
-    return what + ("" if problem.startswith("[") else " ") + problem
+    return what + ("" if problem.startswith(("[", " ")) else " ") + problem
 
 
 def _entries(k: int) -> str:
@@ -202,6 +202,9 @@ class PropertySlot:
         value = coerce(self.decl.type, value, what)
         if getattr(self.owner, "is_running", False):
             self._check_running(value, what)
+        elif self.decl.structural and getattr(self.owner, "is_configured", False) and not _same(value, self.get()):
+            # the component was configured with the old value: it must configure again
+            self.owner.configured_with_stale.add(self.name)
         setattr(self.owner, self.decl.attr, value)
 
     def _check_running(self, value: Any, what: str) -> None:

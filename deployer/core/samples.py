@@ -49,6 +49,10 @@ def conform(comp: TaskContext, port: str, sample: Any, n: int, short: str = PAD)
     """
     if type(sample) is np.ndarray and sample.ndim == 1 and sample.dtype == np.float64:
         x = sample
+    elif sample is None:
+        comp.report_once(f"{port}:type", f"input {port} received nothing (None), not {n} doubles: "
+                         f"{RULE_INVALID}", logging.ERROR)
+        return np.full(n, math.nan)
     else:
         try:
             x = np.asarray(sample, dtype=float)

@@ -134,10 +134,40 @@ def format_table(outcomes: Iterable[Outcome]) -> str:
     return "\n".join(lines)
 
 
+def format_side_by_side(left: list[Outcome], right: list[Outcome], titles: list[str],
+                        prefixes: list[str] = ("", "")) -> str:
+    """Two configurations' outcomes of the same cases, one row per case: what detected
+    the fault, how fast the boards were safe, and the verdict, for each. ``prefixes`` are
+    stripped from the outcomes' names to match the cases."""
+    def key(o: Outcome, prefix: str) -> str:
+        return o.name[len(prefix):] if o.name.startswith(prefix) else o.name
+
+    def ms(x: float | None) -> str:
+        return "-" if x is None else f"{x:.0f}"
+    rights = {key(o, prefixes[1]): o for o in right}
+    head = ["fault", "class"] + [f"{t}: {c}" for t in titles for c in ("by", "t_safe ms", "result")]
+    rows = [head]
+    for o in left:
+        name = key(o, prefixes[0])
+        r = rights.get(name)
+        cells = [name, o.category]
+        for x in (o, r):
+            if x is None:
+                cells += ["", "", ""]
+            else:
+                by = x.by[:40] if x.detected else "NOT DETECTED" if x.category == DANGER else "-"
+                cells += [by, ms(x.t_safe_ms), ("ok" if x.ok else "FAIL") + (" (false trip)" if x.false_trip else "")]
+        rows.append(cells)
+    widths = [max(len(r[i]) for r in rows) for i in range(len(head))]
+    lines = ["  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip() for r in rows]
+    lines.insert(1, "  ".join("-" * w for w in widths))
+    return "\n".join(lines)
+
+
 def label(f: FaultSpec | None) -> str:
     """A fault's short name for the table."""
     return "none" if f is None else f.describe()
 
 
-__all__ = ["Outcome", "assess", "deviation", "format_table", "label", "DANGER", "NO_TRIP", "STOP", "INFO",
+__all__ = ["Outcome", "assess", "deviation", "format_table", "format_side_by_side", "label", "DANGER", "NO_TRIP", "STOP", "INFO",
            "HEADER"]
