@@ -4,8 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from deployer.core import NewData, NoData, Property, TaskContext, component
+from deployer.core.samples import conform
 
-from ._support import DynamicInterface, checked_vector
+from ._support import DynamicInterface
 
 MAX_INPUTS = 10
 
@@ -16,11 +17,16 @@ class Addition(TaskContext):
 
     Ports (made at configure): event ``in1_ev``, ``in2`` .. ``inN``, ``out``. An input that
     has not received data yet counts as zero (the real component sums its zero-initialised
-    buffers); a bad sample on ``in2..`` is skipped and that input keeps its last good value.
+    buffers); the others count with their latest sample.
+
+    Bad data: sizes follow the library's rule (missing elements read as 0, extra ones are
+    ignored, reported once: deployer/core/samples.py); NaN, inf and unreadable samples
+    (NaN) are summed like any value, so ``out`` carries them to the safeties downstream.
     """
 
-    vectorsize = Property("int", 1, "number of elements per input")
-    numberofinputs = Property("int", 2, f"number of inputs, 1..{MAX_INPUTS}")
+    vectorsize = Property("int", 1, "number of elements per input", min=1, structural=True)
+    numberofinputs = Property("int", 2, f"number of inputs, 1..{MAX_INPUTS}", min=1, max=MAX_INPUTS,
+                              structural=True)
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -29,15 +35,12 @@ class Addition(TaskContext):
         self.held: list[np.ndarray] = []
 
     def configure_hook(self) -> bool:
-        n, size = self.numberofinputs, self.vectorsize
-        self.require(1 <= n <= MAX_INPUTS,
-                     f"{self.name}: property numberofinputs must be 1..{MAX_INPUTS}, got {n}")
-        self.require(size >= 1, f"{self.name}: property vectorsize must be at least 1, got {size}")
+        size = self.vectorsize
         self.dynamic.begin()
         self.inputs = [self.dynamic.input("in1_ev", "doubles", event=True, size=size,
                                           doc="first summand; new data triggers the sum")]
         self.inputs += [self.dynamic.input(f"in{i}", "doubles", size=size, doc=f"summand {i}")
-                        for i in range(2, n + 1)]
+                        for i in range(2, self.numberofinputs + 1)]
         self.out = self.dynamic.output("out", "doubles", size=size, doc="element-wise sum")
         self.dynamic.end()
         return True
@@ -50,16 +53,13 @@ class Addition(TaskContext):
         status, first = self.inputs[0].read()
         if status != NewData:
             return
-        first = checked_vector(self, "in1_ev", first, self.vectorsize)
-        if first is None:
-            return
+        n = self.vectorsize
+        first = conform(self, "in1_ev", first, n)
         total = None  # first + held[1] + ... in that order, a fresh array
         for i, port in enumerate(self.inputs[1:], start=1):
             status, x = port.read()
             if status != NoData:
-                x = checked_vector(self, port.name, x, self.vectorsize)
-                if x is not None:
-                    self.held[i] = x
+                self.held[i] = conform(self, port.name, x, n)
             if total is None:
                 total = first + self.held[i]  # the sum allocates: no copy of first needed
             else:

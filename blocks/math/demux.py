@@ -4,17 +4,24 @@ from __future__ import annotations
 import numpy as np
 
 from deployer.core import NewData, Property, TaskContext, component
+from deployer.core.samples import conform
 
-from ._support import DynamicInterface, checked_vector
+from ._support import DynamicInterface
 
 
 @component("MATH::Demux")
 class Demux(TaskContext):
     """Split the event input ``in`` into consecutive parts ``out1`` .. ``outN`` of sizes
-    ``output_sizes``."""
+    ``output_sizes``.
 
-    number_of_outputs = Property("int", 2, "number of output ports")
-    output_sizes = Property("ints", [], "size of each output (number_of_outputs entries)")
+    Bad data: the size of ``in`` follows the library's rule (missing elements read as 0,
+    extra ones are ignored, reported once: deployer/core/samples.py); NaN and inf are
+    copied to the parts as they are, and an unreadable sample gives NaN parts.
+    """
+
+    number_of_outputs = Property("int", 2, "number of output ports", min=1, structural=True)
+    output_sizes = Property("ints", [], "size of each output (number_of_outputs entries)",
+                            size="number_of_outputs", min=1, structural=True)
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -22,14 +29,9 @@ class Demux(TaskContext):
         self.outputs: list = []
 
     def configure_hook(self) -> bool:
-        n, sizes = self.number_of_outputs, list(self.output_sizes)
-        self.require(n >= 1, f"{self.name}: property number_of_outputs must be at least 1, got {n}")
-        self.require(len(sizes) == n, f"{self.name}: property output_sizes has {len(sizes)} entries "
-                     f"({sizes}), expected {n} (number_of_outputs)")
-        self.require(all(s >= 1 for s in sizes),
-                     f"{self.name}: property output_sizes must be positive, got {sizes}")
+        sizes = list(self.output_sizes)
         self.total = sum(sizes)
-        self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
         self.dynamic.begin()
         self.in_ = self.dynamic.input("in", "doubles", event=True, size=self.total,
                                       doc="vector to split (sum of output_sizes)")
@@ -42,9 +44,7 @@ class Demux(TaskContext):
         status, x = self.in_.read()
         if status != NewData:
             return
-        x = checked_vector(self, "in", x, self.total)
-        if x is None:
-            return
+        x = conform(self, "in", x, self.total)
         for i, port in enumerate(self.outputs):
             port.write(x[self.bounds[i]:self.bounds[i + 1]].copy())
 

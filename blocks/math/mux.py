@@ -4,8 +4,9 @@ from __future__ import annotations
 import numpy as np
 
 from deployer.core import NewData, NoData, Property, TaskContext, component
+from deployer.core.samples import conform
 
-from ._support import DynamicInterface, checked_vector
+from ._support import DynamicInterface
 
 
 @component("MATH::Mux")
@@ -13,12 +14,15 @@ class Mux(TaskContext):
     """Concatenate ``in1`` .. ``inN`` (sizes ``input_sizes``) into ``out``; new data on the
     event input ``in1`` triggers it.
 
-    An input that has not received data yet contributes zeros; a bad sample on ``in2..``
-    is skipped and that input keeps its last good value.
+    An input that has not received data yet contributes zeros; the others their latest
+    sample. Bad data: sizes follow the library's rule (missing elements read as 0, extra
+    ones are ignored, reported once: deployer/core/samples.py); NaN and inf are copied to
+    ``out`` as they are, and an unreadable sample contributes NaN.
     """
 
-    number_of_inputs = Property("int", 2, "number of input ports")
-    input_sizes = Property("ints", [], "size of each input (number_of_inputs entries)")
+    number_of_inputs = Property("int", 2, "number of input ports", min=1, structural=True)
+    input_sizes = Property("ints", [], "size of each input (number_of_inputs entries)",
+                           size="number_of_inputs", min=1, structural=True)
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -27,13 +31,7 @@ class Mux(TaskContext):
         self.held: list[np.ndarray] = []
 
     def configure_hook(self) -> bool:
-        n, sizes = self.number_of_inputs, list(self.input_sizes)
-        self.require(n >= 1, f"{self.name}: property number_of_inputs must be at least 1, got {n}")
-        self.require(len(sizes) == n, f"{self.name}: property input_sizes has {len(sizes)} entries "
-                     f"({sizes}), expected {n} (number_of_inputs)")
-        self.require(all(s >= 1 for s in sizes),
-                     f"{self.name}: property input_sizes must be positive, got {sizes}")
-        self.sizes = sizes
+        sizes = self.sizes = list(self.input_sizes)
         self.dynamic.begin()
         self.inputs = [self.dynamic.input("in1", "doubles", event=True, size=sizes[0],
                                           doc="first part; new data triggers the output")]
@@ -51,16 +49,11 @@ class Mux(TaskContext):
         status, first = self.inputs[0].read()
         if status != NewData:
             return
-        first = checked_vector(self, "in1", first, self.sizes[0])
-        if first is None:
-            return
-        self.held[0] = first
+        self.held[0] = conform(self, "in1", first, self.sizes[0])
         for i in range(1, len(self.inputs)):
             status, x = self.inputs[i].read()
             if status != NoData:
-                x = checked_vector(self, self.inputs[i].name, x, self.sizes[i])
-                if x is not None:
-                    self.held[i] = x
+                self.held[i] = conform(self, self.inputs[i].name, x, self.sizes[i])
         self.out.write(np.concatenate(self.held))
 
     def cleanup_hook(self) -> None:

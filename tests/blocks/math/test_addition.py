@@ -1,11 +1,15 @@
 """MATH::Addition: dynamic ports in1_ev, in2..inN, out; element-wise sum."""
+import logging
+
 import numpy as np
+import pytest
 
 from harness import Harness
 
 from blocks.math.addition import Addition
-from deployer.core import ConnPolicy, Engine, connect
+from deployer.core import ConnPolicy, Engine, State, connect
 from deployer.core.component import TaskContext
+from deployer.core.errors import PropertyTypeError
 
 
 def test_ports_exist_only_after_configure():
@@ -33,11 +37,41 @@ def test_sum_triggered_by_in1_ev_with_missing_inputs_as_zero():
     np.testing.assert_array_equal(h.output("out"), [110.5, 220.5])  # in2 held
 
 
-def test_bad_secondary_sample_keeps_its_last_good_value():
+def test_bad_samples_flow_to_the_output_instead_of_stopping_it(caplog):
+    """Issue 14.1: a bad sample used to be skipped, Addition stopped writing and the
+    Safety behind it never ran again. Now every trigger writes: NaN (or an unreadable
+    sample, read as NaN) reaches out, and sizes follow the library's rule, said once."""
     h = Harness(Addition, {"vectorsize": 2, "numberofinputs": 2})
     h.run({"in2": np.array([1.0, 1.0]), "in1_ev": np.zeros(2)})
     h.run({"in2": np.array([1.0, np.nan]), "in1_ev": np.zeros(2)})
-    np.testing.assert_array_equal(h.output("out"), [1.0, 1.0])
+    out = h.output("out")
+    assert out[0] == 1.0 and np.isnan(out[1])
+    h.run({"in1_ev": np.array([np.inf, 0.0])})        # in2 still NaN in element 1
+    assert h.output("out")[0] == np.inf and np.isnan(h.output("out")[1])
+    h.run({"in2": np.array([2.0, 3.0]), "in1_ev": np.zeros(2)})
+    np.testing.assert_array_equal(h.output("out"), [2.0, 3.0])  # no NaN kept anywhere
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        for _ in range(3):
+            h.run({"in2": np.array([5.0]), "in1_ev": np.array([1.0, 1.0, 7.0])})
+        h.run({"in1_ev": "garbage"})
+    np.testing.assert_array_equal(h.outputs("out")[-2], [6.0, 1.0])  # padded 0, extra ignored
+    assert np.isnan(h.output("out")).all()
+    assert len(h.outputs("out")) == 8                  # every trigger wrote
+    messages = [r.getMessage() for r in caplog.records]
+    assert sum("input in2 received 1 values where 2 are expected" in m for m in messages) == 1
+    assert sum("input in1_ev received 3 values where 2 are expected" in m for m in messages) == 1
+    assert sum("input in1_ev received a str" in m for m in messages) == 1
+    assert h.comp.state == State.Running
+
+
+def test_ports_shape_cannot_change_while_running():
+    h = Harness(Addition, {"vectorsize": 2, "numberofinputs": 2})
+    for prop, value in (("numberofinputs", 3), ("vectorsize", 3)):
+        with pytest.raises(PropertyTypeError, match=f"{prop} cannot change while uut runs"):
+            h.comp.property(prop).set(value)
+    assert h.comp.numberofinputs == 2 and h.comp.vectorsize == 2 and "in3" not in h.comp.ports
+    h.run({"in2": np.array([1.0, 2.0]), "in1_ev": np.array([1.0, 1.0])})
+    np.testing.assert_array_equal(h.output("out"), [2.0, 3.0])
 
 
 def test_numberofinputs_must_be_1_to_10():

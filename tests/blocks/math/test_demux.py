@@ -1,9 +1,11 @@
 """MATH::Demux: split a vector into consecutive parts."""
 import numpy as np
+import pytest
 
 from harness import Harness
 
 from blocks.math.demux import Demux
+from deployer.core.errors import PropertyTypeError
 
 
 def test_splits_into_consecutive_parts():
@@ -17,10 +19,24 @@ def test_splits_into_consecutive_parts():
         np.testing.assert_array_equal(h.output(name), part)
 
 
-def test_wrong_size_is_skipped_and_reconfigure_does_not_duplicate():
+def test_sizes_follow_the_library_rule_and_nan_reaches_the_parts():
+    h = Harness(Demux, {"number_of_outputs": 2, "output_sizes": [1, 2]})
+    h.run({"in": np.arange(4.0)})                   # the extra element is ignored
+    assert h.output("out1").tolist() == [0.0] and h.output("out2").tolist() == [1.0, 2.0]
+    h.run({"in": np.array([np.nan, 5.0])})          # the missing element reads as 0
+    assert np.isnan(h.output("out1")[0]) and h.output("out2").tolist() == [5.0, 0.0]
+    assert len(h.outputs("out1")) == 2 and h.comp.state.name == "Running"
+
+
+def test_configuration_errors_and_reconfigure_does_not_duplicate():
+    h = Harness(Demux, {"number_of_outputs": 2, "output_sizes": [1, 0]})
+    assert not h.configured and "output_sizes[1] = 0 must be at least 1" in h.comp.last_error
+    h = Harness(Demux, {"number_of_outputs": 0, "output_sizes": []})
+    assert not h.configured and "number_of_outputs" in h.comp.last_error
     h = Harness(Demux, {"number_of_outputs": 2, "output_sizes": [1, 1]})
-    h.run({"in": np.arange(3.0)})
-    assert h.output("out1") is None and h.comp.state.name == "Running"
+    with pytest.raises(PropertyTypeError, match="output_sizes cannot change while uut runs"):
+        h.comp.property("output_sizes").set([2, 1])
+    assert h.comp.output_sizes == [1, 1]
     comp = h.comp
     assert comp.stop() and comp.cleanup()
     comp.number_of_outputs, comp.output_sizes = 1, [2]
