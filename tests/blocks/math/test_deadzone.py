@@ -1,9 +1,11 @@
 """MATH::Deadzone: zero within +-width, shifted by width outside."""
 import numpy as np
+import pytest
 
 from harness import Harness
 
 from blocks.math.deadzone import Deadzone
+from deployer.core.errors import PropertyTypeError
 
 
 def reference(x, w):
@@ -25,4 +27,28 @@ def test_zero_inside_the_band_and_continuous_outside():
 def test_start_refuses_negative_width():
     h = Harness(Deadzone, {"vector_size": 2, "width": [0.1, -0.2]})
     assert not h.started
-    assert "width" in h.comp.last_error and "-0.2" in h.comp.last_error
+    assert "uut: property width[1] = -0.2 must be at least 0" in h.comp.last_error
+
+
+def test_nan_reaches_the_output_and_every_sample_writes():
+    h = Harness(Deadzone, {"vector_size": 2, "width": [0.5, 0.5]})
+    h.run({"in": np.array([np.nan, 2.0])})
+    h.run({"in": np.array([3.0])})                  # the missing element reads as 0
+    first, second = h.outputs("out")
+    assert np.isnan(first[0]) and first[1] == 1.5
+    np.testing.assert_array_equal(second, [2.5, 0.0])
+
+
+def test_a_bad_width_written_while_running_is_refused_and_the_old_one_kept():
+    h = Harness(Deadzone, {"vector_size": 2, "width": [0.5, 0.5]})
+    for bad, words in (([0.5, -1.0], "width[1] = -1 must be at least 0"),
+                       ([0.5], "has 1 entry ([0.5]), vector_size is 2"),
+                       ([np.inf, 0.5], "width[0] = inf is not a finite number")):
+        with pytest.raises(PropertyTypeError) as err:
+            h.comp.property("width").set(bad)
+        assert words in str(err.value) and "it stays [0.5, 0.5]" in str(err.value)
+    h.run({"in": np.array([1.0, -1.0])})
+    np.testing.assert_array_equal(h.output("out"), [0.5, -0.5])
+    h.comp.property("width").set([0.0, 2.0])        # a good one takes effect
+    h.run({"in": np.array([1.0, -1.0])})
+    np.testing.assert_array_equal(h.output("out"), [1.0, 0.0])
