@@ -1,11 +1,12 @@
 """MATH::Integrator: integrate a vector over the engine clock."""
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
-
-from ._support import checked_vector
+from deployer.core.samples import conform
 
 
 @component("MATH::Integrator")
@@ -16,9 +17,16 @@ class Integrator(TaskContext):
     after start contributes nothing: the integral starts there), so an event-driven
     integrator fed at any rate integrates correctly. A new ``true`` on ``reset`` sets the
     state to the last ``initial`` sample (zeros if none) at that instant; start does the same.
+
+    Bad data never enters the state. Sizes follow the library's rule (missing elements
+    read as 0, extra ones are ignored, reported once: deployer/core/samples.py). A NaN or
+    infinite element of ``in`` leaves that element's integral as it was (that interval
+    counts as nothing) and makes that element of ``out`` NaN for that sample, so the
+    safeties downstream see it; a NaN or infinite element of ``initial`` resets that
+    element to 0 and is NaN in ``out`` at the reset. Each is reported once per start.
     """
 
-    vector_size = Property("int", 1, "number of elements")
+    vector_size = Property("int", 1, "number of elements", min=1, structural=True)
 
     in_ = Input("doubles", name="in", event=True, size="vector_size", doc="integrand [unit/s]")
     reset = Input("bool", event=True, doc="a new true sample resets the state to initial")
@@ -30,41 +38,56 @@ class Integrator(TaskContext):
         self.integral = np.zeros(0)
         self.last_time: float | None = None
 
-    def configure_hook(self) -> bool:
-        self.require(self.vector_size >= 1,
-                     f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
-        return True
-
-    def _initial(self) -> np.ndarray:
+    def _initial(self) -> tuple[np.ndarray, np.ndarray | None]:
+        """The state to reset to, and the finite mask of ``initial`` (None: all finite)."""
+        n = self.vector_size
         status, x = self.initial.read()
-        if status != NoData:
-            x = checked_vector(self, "initial", x, self.vector_size)
-            if x is not None:
-                return x.copy()
-        return np.zeros(self.vector_size)
+        if status == NoData:
+            return np.zeros(n), None
+        x = conform(self, "initial", x, n)
+        ok = _finite_mask(x)
+        if ok is None:
+            return x.copy(), None
+        self.report_once("initial:nan", f"input initial received {x.tolist()}: the non-finite "
+                         "elements reset to 0 and read NaN in out at the reset")
+        return np.where(ok, x, 0.0), ok
 
     def start_hook(self) -> bool:
-        self.integral = self._initial()
+        self.integral, _ = self._initial()
         self.last_time = None
         return True
 
     def update_hook(self) -> None:
         now = self.time()
-        wrote = False
+        bad = None  # the finite mask of a bad sample: those elements of out are NaN
         status, r = self.reset.read()
         if status == NewData and bool(r):
-            self.integral = self._initial()
+            self.integral, bad = self._initial()
             # the state is `initial` at this instant: a sample in the same tick covers time
             # before the reset and adds nothing
             self.last_time = now
             wrote = True
+        else:
+            wrote = False
         status, x = self.in_.read()
         if status == NewData:
-            x = checked_vector(self, "in", x, self.vector_size)
-            if x is not None:
-                if self.last_time is not None:
-                    self.integral = self.integral + x * (now - self.last_time)
-                self.last_time = now
-                wrote = True
+            x = conform(self, "in", x, self.vector_size)
+            ok = _finite_mask(x)
+            if ok is not None:
+                self.report_once("in:nan", f"input in received {x.tolist()}: the non-finite "
+                                 "elements leave their integral as it was and read NaN in out")
+                x = np.where(ok, x, 0.0)
+                bad = ok if bad is None else bad & ok
+            if self.last_time is not None:
+                self.integral = self.integral + x * (now - self.last_time)
+            self.last_time = now
+            wrote = True
         if wrote:
-            self.out.write(self.integral.copy())
+            self.out.write(self.integral.copy() if bad is None else np.where(bad, self.integral, math.nan))
+
+
+def _finite_mask(x: np.ndarray) -> np.ndarray | None:
+    """None when every element is finite (the fast path), else the mask of finite ones."""
+    if all(map(math.isfinite, x.tolist())):
+        return None
+    return np.isfinite(x)
