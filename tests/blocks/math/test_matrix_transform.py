@@ -1,9 +1,13 @@
 """MATH::MatrixTransform: out = M in, rows as properties function1..functionNrows."""
+import logging
+
 import numpy as np
+import pytest
 
 from harness import Harness
 
 from blocks.math.matrix_transform import MatrixTransform
+from deployer.core.errors import PropertyTypeError
 
 # SERGIO's wheel -> robot velocity transform (pseudo-inverse of the mecanum kinematics)
 R, L = 0.075, 0.54
@@ -34,16 +38,34 @@ def test_start_fails_when_a_row_is_missing_or_has_the_wrong_length():
     assert not h.started and "function2" in h.comp.last_error and "Ncolumns" in h.comp.last_error
 
 
-def test_row_changed_while_running_takes_effect_and_bad_one_is_ignored():
+def test_row_changed_while_running_takes_effect_and_a_bad_one_is_refused():
     h = Harness(MatrixTransform, {"Nrows": 1, "Ncolumns": 2}, post={"function1": [1.0, 1.0]})
     h.run({"in": np.array([1.0, 2.0])})
     assert h.output("out").tolist() == [3.0]
     h.comp.property("function1").set([2.0, 0.0])
     h.run({"in": np.array([1.0, 2.0])})
     assert h.output("out").tolist() == [2.0]
-    h.comp.property("function1").set([2.0])
+    for bad, words in (([2.0], "function1 has 1 entry ([2]), Ncolumns is 2"),
+                       ([np.nan, 1.0], "function1[0] = nan is not a finite number")):
+        with pytest.raises(PropertyTypeError) as err:
+            h.comp.property("function1").set(bad)
+        assert words in str(err.value) and "it stays [2, 0]" in str(err.value)
     h.run({"in": np.array([1.0, 2.0])})
     assert h.output("out").tolist() == [2.0] and h.comp.state.name == "Running"
+    with pytest.raises(PropertyTypeError, match="Ncolumns cannot change while uut runs"):
+        h.comp.property("Ncolumns").set(3)
+
+
+def test_nan_in_the_input_reaches_every_output(caplog):
+    h = Harness(MatrixTransform, {"Nrows": 2, "Ncolumns": 2},
+                post={"function1": [1.0, 0.0], "function2": [1.0, 1.0]})
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        h.run({"in": np.array([1.0, np.nan])})
+        assert np.isnan(h.output("out")).all()   # 0 * NaN is NaN: no row hides it
+        h.run({"in": np.array([3.0])})              # the missing element reads as 0
+    assert h.output("out").tolist() == [3.0, 3.0]
+    assert any("input in received 1 values where 2 are expected" in r.getMessage()
+               for r in caplog.records)
 
 
 def test_cleanup_removes_the_row_properties():
