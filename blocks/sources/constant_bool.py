@@ -6,7 +6,7 @@ from deployer.core import Output, Property, TaskContext, component
 
 @component("SOURCES::ConstantBool")
 class ConstantBool(TaskContext):
-    """Write the boolean ``value`` every period."""
+    """Write the boolean ``value`` every period (a write of another type is refused)."""
 
     value = Property("bool", False, "the constant")
 

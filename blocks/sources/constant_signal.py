@@ -1,35 +1,22 @@
 """SOURCES::ConstantSignal: a constant vector."""
 from __future__ import annotations
 
-import logging
-
 from deployer.core import Output, Property, TaskContext, component
-
-from blocks.math._support import size_error, size_problem
 
 
 @component("SOURCES::ConstantSignal")
 class ConstantSignal(TaskContext):
-    """Write the vector ``value`` every period."""
+    """Write the vector ``value`` every period.
 
-    vector_size = Property("int", 1, "number of elements")
-    value = Property("array", [], "the constant (vector_size entries)", unit="unit of out")
+    Start fails unless ``value`` has ``vector_size`` finite entries; a write while running
+    takes effect at the next period, and a bad one is refused (the old value stays).
+    """
+
+    vector_size = Property("int", 1, "number of elements", min=1, structural=True)
+    value = Property("array", [], "the constant (vector_size entries)", unit="unit of out",
+                     size="vector_size")
 
     out = Output("doubles", size="vector_size", doc="value")
 
-    def configure_hook(self) -> bool:
-        self.require(self.vector_size >= 1,
-                     f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
-        return True
-
-    def start_hook(self) -> bool:
-        self.require(len(self.value) == self.vector_size,
-                     size_error(self, "value", self.value, self.vector_size, "vector_size"))
-        return True
-
     def update_hook(self) -> None:
-        if len(self.value) != self.vector_size:  # a script resized value while running
-            self.report_once("value", size_problem("value", self.value, self.vector_size,
-                                                   "vector_size") + ": output held", logging.ERROR)
-            return
         self.out.write(self.value.copy())

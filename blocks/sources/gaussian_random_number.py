@@ -13,18 +13,14 @@ class GaussianRandomNumber(RandomNumber):
     """Independent normal samples per element, every period (white noise for FRFs).
 
     Seeded at start like ``SOURCES::UniformRandomNumber``: from ``seed`` if >= 0, else from
-    the run seed (the deployer's ``--seed``) and the component name.
+    the run seed (the deployer's ``--seed``) and the component name. Start fails unless
+    ``mean`` and ``standard_deviation`` have ``vector_size`` finite entries, deviations
+    >= 0; a write while running that breaks this is refused (the old value stays).
     """
 
-    mean = Property("array", [], "mean per element", unit="unit of out")
-    standard_deviation = Property("array", [], "standard deviation per element, >= 0", unit="unit of out")
-
-    parameters = ("mean", "standard_deviation")
-
-    def check_parameters(self) -> None:
-        self.require(bool(np.all(self.standard_deviation >= 0)),
-                     f"{self.name}: property standard_deviation must be >= 0, "
-                     f"got {self.standard_deviation.tolist()}")
+    mean = Property("array", [], "mean per element", unit="unit of out", size="vector_size")
+    standard_deviation = Property("array", [], "standard deviation per element, >= 0",
+                                  unit="unit of out", size="vector_size", min=0.0)
 
     def draw(self) -> np.ndarray:
         return self.rng.normal(self.mean, self.standard_deviation)

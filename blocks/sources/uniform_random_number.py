@@ -5,7 +5,11 @@ import numpy as np
 
 from deployer.core import Property, component
 
+from blocks.math._support import ordered
+
 from .random_number import RandomNumber
+
+_MINIMUM_RULE, _MAXIMUM_RULE = ordered("minimum", "maximum")
 
 
 @component("SOURCES::UniformRandomNumber")
@@ -14,19 +18,15 @@ class UniformRandomNumber(RandomNumber):
 
     The stream is seeded at start, from ``seed`` if >= 0, else from the run seed (the
     engine's, which the deployer's ``--seed`` sets) and the component name: every run with
-    the same seeds is identical, and two sources never share a stream.
+    the same seeds is identical, and two sources never share a stream. Start fails unless
+    ``minimum`` and ``maximum`` have ``vector_size`` finite entries with ``minimum <=
+    maximum``; a write while running that breaks this is refused (the old value stays).
     """
 
-    minimum = Property("array", [], "lower end per element", unit="unit of out")
-    maximum = Property("array", [], "upper end per element", unit="unit of out")
-
-    parameters = ("minimum", "maximum")
-
-    def check_parameters(self) -> None:
-        bad = np.flatnonzero(self.minimum > self.maximum)
-        self.require(bad.size == 0,
-                     f"{self.name}: property minimum exceeds maximum at element(s) {bad.tolist()}: "
-                     f"minimum {self.minimum.tolist()}, maximum {self.maximum.tolist()}")
+    minimum = Property("array", [], "lower end per element", unit="unit of out", size="vector_size",
+                       check=_MINIMUM_RULE)
+    maximum = Property("array", [], "upper end per element", unit="unit of out", size="vector_size",
+                       check=_MAXIMUM_RULE)
 
     def draw(self) -> np.ndarray:
         return self.rng.uniform(self.minimum, self.maximum)

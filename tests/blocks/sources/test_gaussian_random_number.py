@@ -1,10 +1,12 @@
 """SOURCES::GaussianRandomNumber: statistics and repeatability."""
 import numpy as np
+import pytest
 from scipy import stats
 
 from harness import Harness
 
 from blocks.sources.gaussian_random_number import GaussianRandomNumber
+from deployer.core.errors import PropertyTypeError
 
 PROPS = {"vector_size": 2, "mean": [0.0, 3.0], "standard_deviation": [1.0, 0.1], "seed": 5}
 
@@ -32,4 +34,14 @@ def test_same_seed_same_samples():
 
 def test_start_refuses_negative_deviation():
     h = Harness(GaussianRandomNumber, {**PROPS, "standard_deviation": [1.0, -0.1]}, period=0.001)
-    assert not h.started and "standard_deviation" in h.comp.last_error and "-0.1" in h.comp.last_error
+    assert not h.started
+    assert "uut: property standard_deviation[1] = -0.1 must be at least 0" in h.comp.last_error
+
+
+def test_a_bad_write_while_running_is_refused_and_the_noise_goes_on():
+    h = Harness(GaussianRandomNumber, PROPS, period=0.001)
+    for prop, bad in (("standard_deviation", [1.0, -1.0]), ("mean", [np.nan, 0.0])):
+        with pytest.raises(PropertyTypeError, match=f"{prop}.*refused while uut runs"):
+            h.comp.property(prop).set(bad)
+    h.step(20)
+    np.testing.assert_array_equal(np.array(h.outputs("out")), run(PROPS, 20))

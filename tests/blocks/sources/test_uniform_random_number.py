@@ -1,9 +1,11 @@
 """SOURCES::UniformRandomNumber: bounds, repeatability, seeds."""
 import numpy as np
+import pytest
 
 from harness import Harness
 
 from blocks.sources.uniform_random_number import UniformRandomNumber
+from deployer.core.errors import PropertyTypeError
 
 PROPS = {"vector_size": 2, "minimum": [-1.0, 10.0], "maximum": [1.0, 10.5]}
 
@@ -37,6 +39,18 @@ def test_runs_are_bit_repeatable_and_follow_the_seeds():
 def test_start_fails_when_minimum_exceeds_maximum():
     h = Harness(UniformRandomNumber, {**PROPS, "minimum": [2.0, 10.0]}, period=0.001)
     assert not h.started
-    assert "minimum exceeds maximum" in h.comp.last_error and "uut" in h.comp.last_error
+    assert ("uut: property minimum exceeds maximum at element(s) [0]: minimum [2, 10], "
+            "maximum [1, 10.5]") in h.comp.last_error
     h = Harness(UniformRandomNumber, {**PROPS, "seed": -2}, period=0.001)
-    assert not h.started and "seed" in h.comp.last_error and "-2" in h.comp.last_error
+    assert not h.started and "seed" in h.comp.last_error and "-2 must be at least -1" in h.comp.last_error
+
+
+def test_bounds_written_while_running_are_checked_and_a_bad_write_keeps_the_old_ones():
+    h = Harness(UniformRandomNumber, PROPS, period=0.001)
+    with pytest.raises(PropertyTypeError, match=r"maximum is below minimum at element\(s\) \[1\]"):
+        h.comp.property("maximum").set([1.0, 9.0])
+    with pytest.raises(PropertyTypeError, match=r"minimum has 1 entry"):
+        h.comp.property("minimum").set([0.0])
+    h.step(200)
+    x = np.array(h.outputs("out"))
+    assert len(x) == 200 and np.all(x >= [-1.0, 10.0]) and np.all(x < [1.0, 10.5])
