@@ -7,8 +7,9 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component, operation
+from deployer.core.samples import conform, invalid
 
-from blocks.math._support import DynamicInterface, checked_vector, size_problem
+from blocks.math._support import DynamicInterface, ordered, shown
 
 log = logging.getLogger("deployer")
 
@@ -86,6 +87,14 @@ def profile_step(x: np.ndarray, v: np.ndarray, goal: np.ndarray, vmax: np.ndarra
     return x_new, v_new, acc
 
 
+def _sums_to_vector_size(comp: TaskContext, sizes: list[int]) -> str | None:
+    total = sum(sizes)
+    return None if total == comp.vector_size else f"sums to {total} ({shown(sizes)}), vector_size is {comp.vector_size}"
+
+
+_MIN_RULE, _MAX_RULE = ordered("minPosition", "maxPosition")
+
+
 @component("SOURCES::ReferenceGenerator")
 class ReferenceGenerator(TaskContext):
     """Per joint a trapezoidal position profile from where it is to the latest goal, never
@@ -96,20 +105,32 @@ class ReferenceGenerator(TaskContext):
     ``resetReference()`` put the profile at rest on ``initial_pos`` and make that the goal
     until a new one arrives; while ``initial_pos`` is connected but has delivered nothing,
     the generator waits and writes nothing (rather than driving the joints to zero).
+
+    The limits are checked at start and on every write while running (a bad write is
+    refused and the profile goes on with the old limits). Bad data: sizes follow the
+    library's rule (missing elements read as 0, extra ones are ignored, reported once:
+    deployer/core/samples.py). A goal is a command: a NaN or infinite goal element is
+    ignored, that joint keeps its last valid goal (reported once), and the outputs are
+    written every period as ever. ``initial_pos`` is where the joints are: a seed with a
+    NaN or infinite element cannot be used, so until a valid one arrives the three outputs
+    are NaN every period (reported once), which trips the safeties downstream.
     """
 
-    vector_size = Property("int", 1, "number of joints")
-    number_of_inports = Property("int", 1, "number of goal input ports posin1..")
-    inport_sizes = Property("ints", [], "size of each posin port (sum = vector_size)")
-    InterpolatorDt = Property("double", 0.001, "time step of the profile, > 0", unit="s")
+    vector_size = Property("int", 1, "number of joints", min=1, structural=True)
+    number_of_inports = Property("int", 1, "number of goal input ports posin1..", min=1, structural=True)
+    inport_sizes = Property("ints", [], "size of each posin port (sum = vector_size)",
+                            size="number_of_inports", min=1, check=_sums_to_vector_size, structural=True)
+    InterpolatorDt = Property("double", 0.001, "time step of the profile, > 0", unit="s", positive=True)
     InterpolatorEps = Property("double", 1.0, "accepted for script compatibility; the profile "
                                "lands on the goal exactly, so no tolerance is needed", unit="unit of pos")
     minPosition = Property("array", [], "lower goal bound per joint (both bounds 0: unbounded)",
-                           unit="unit of pos")
+                           unit="unit of pos", size="vector_size", check=_MIN_RULE)
     maxPosition = Property("array", [], "upper goal bound per joint (both bounds 0: unbounded)",
-                           unit="unit of pos")
-    maxVelocity = Property("array", [], "velocity limit per joint, > 0", unit="unit of pos/s")
-    maxAcceleration = Property("array", [], "acceleration limit per joint, > 0", unit="unit of pos/s^2")
+                           unit="unit of pos", size="vector_size", check=_MAX_RULE)
+    maxVelocity = Property("array", [], "velocity limit per joint, > 0", unit="unit of pos/s",
+                           size="vector_size", positive=True)
+    maxAcceleration = Property("array", [], "acceleration limit per joint, > 0", unit="unit of pos/s^2",
+                               size="vector_size", positive=True)
 
     initial_pos = Input("doubles", size="vector_size", doc="where start and resetReference() put the profile")
     posout = Output("doubles", size="vector_size", doc="reference position")
@@ -122,71 +143,18 @@ class ReferenceGenerator(TaskContext):
         self.goal_ports: list = []
         self.x = self.v = self.goal = np.zeros(0)
         self.seeded = False
-        self._good_limits: tuple | None = None  # _limits_key() when the limits were last found good
+        self.seed_invalid = False  # the last initial_pos sample had a NaN or inf
 
     def configure_hook(self) -> bool:
-        n, k, sizes = self.vector_size, self.number_of_inports, list(self.inport_sizes)
-        self.require(n >= 1, f"{self.name}: property vector_size must be at least 1, got {n}")
-        self.require(k >= 1, f"{self.name}: property number_of_inports must be at least 1, got {k}")
-        self.require(len(sizes) == k, f"{self.name}: property inport_sizes has {len(sizes)} entries "
-                     f"({sizes}), expected {k} (number_of_inports)")
-        self.require(all(s >= 1 for s in sizes),
-                     f"{self.name}: property inport_sizes must be positive, got {sizes}")
-        self.require(sum(sizes) == n, f"{self.name}: property inport_sizes {sizes} sums to "
-                     f"{sum(sizes)}, expected vector_size {n}")
-        self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int)
+        sizes = list(self.inport_sizes)
+        self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
         self.dynamic.begin()
         self.goal_ports = [self.dynamic.input(f"posin{i}", "doubles", size=s, doc=f"goal positions, part {i}")
                            for i, s in enumerate(sizes, start=1)]
         self.dynamic.end()
         return True
 
-    def _limits_key(self) -> tuple | None:
-        """Everything ``_limits_error`` looks at, exactly (each array's shape and bytes),
-        or None when a limit is not a float64 array (then nothing is cached)."""
-        lo, hi, vm, am = self.minPosition, self.maxPosition, self.maxVelocity, self.maxAcceleration
-        if not (type(lo) is type(hi) is type(vm) is type(am) is np.ndarray
-                and lo.dtype == hi.dtype == vm.dtype == am.dtype == np.float64):
-            return None
-        return (self.vector_size, self.InterpolatorDt, lo.shape, lo.tobytes(), hi.shape, hi.tobytes(),
-                vm.shape, vm.tobytes(), am.shape, am.tobytes())
-
-    def _limits_ok(self) -> str:
-        """``_limits_error()``, checked again only when a limit changed since it last found
-        them good (the check costs tens of microseconds of numpy calls; the update runs it
-        every period, since a script may change the limits while running)."""
-        key = self._limits_key()
-        if key is not None and key == self._good_limits:
-            return ""
-        bad = self._limits_error()
-        # only a good verdict is kept: a bad one is reported with the values of the moment
-        self._good_limits = key if not bad else None
-        return bad
-
-    def _limits_error(self) -> str:
-        """What is wrong with the limits (without the component's name), or ""."""
-        n = self.vector_size
-        for prop in ("minPosition", "maxPosition", "maxVelocity", "maxAcceleration"):
-            value = getattr(self, prop)
-            if len(value) != n:
-                return size_problem(prop, value, n, "vector_size")
-            if not np.all(np.isfinite(value)):
-                return f"property {prop} must be finite, got {value.tolist()}"
-        for prop in ("maxVelocity", "maxAcceleration"):
-            value = getattr(self, prop)
-            if not np.all(value > 0):
-                return f"property {prop} must be > 0, got {value.tolist()}"
-        bad = np.flatnonzero(self.minPosition > self.maxPosition)
-        if bad.size:
-            return (f"property minPosition exceeds maxPosition at joint(s) {bad.tolist()}: "
-                    f"minPosition {self.minPosition.tolist()}, maxPosition {self.maxPosition.tolist()}")
-        if not (np.isfinite(self.InterpolatorDt) and self.InterpolatorDt > 0):
-            return f"property InterpolatorDt must be > 0, got {self.InterpolatorDt}"
-        return ""
-
     def start_hook(self) -> bool:
-        bad = self._limits_error()
-        self.require(not bad, f"{self.name}: {bad}")
         period = self.period()
         if period > 0 and abs(period - self.InterpolatorDt) > 1e-9 * period:
             log.warning("%s: property InterpolatorDt %g s differs from the activity period %g s: the "
@@ -201,6 +169,7 @@ class ReferenceGenerator(TaskContext):
     def _seed(self) -> None:
         """Put the profile at rest on initial_pos (zeros when that is not connected)."""
         n = self.vector_size
+        self.seed_invalid = False
         if not self.initial_pos.connected():
             pos = np.zeros(n)
         else:
@@ -208,9 +177,12 @@ class ReferenceGenerator(TaskContext):
             if status == NoData:
                 self.seeded = False
                 return
-            pos = checked_vector(self, "initial_pos", sample, n)
-            if pos is None:
-                self.seeded = False
+            pos = conform(self, "initial_pos", sample, n)
+            if not all(map(math.isfinite, pos.tolist())):
+                self.report_once("seed:nan", f"input initial_pos received {pos.tolist()}, not a "
+                                 "position to start from: the outputs read NaN until a valid one "
+                                 "arrives", logging.ERROR)
+                self.seeded, self.seed_invalid = False, True
                 return
         # a seed outside the bounds is where the joint is: hold it there, do not jump
         self.x, self.v, self.goal = pos.copy(), np.zeros(n), pos.copy()
@@ -228,11 +200,14 @@ class ReferenceGenerator(TaskContext):
             if status != NewData:
                 continue
             lo, hi = self.bounds[i], self.bounds[i + 1]
-            part = checked_vector(self, port.name, sample, hi - lo)
-            if part is None:
-                continue
+            part = conform(self, port.name, sample, hi - lo)
             if goal is None:
                 goal = self.goal.copy()
+            if not all(map(math.isfinite, part.tolist())):
+                self.report_once(f"{port.name}:nan", f"input {port.name} received the goal "
+                                 f"{part.tolist()}: its NaN or infinite elements are ignored, "
+                                 "those joints keep their last valid goal", logging.ERROR)
+                part = np.where(np.isfinite(part), part, goal[lo:hi])
             # only what arrived is clamped: the seed goal of the other joints (where they
             # are, possibly outside the bounds) stays
             goal[lo:hi] = clamp_goals(part, self.minPosition[lo:hi], self.maxPosition[lo:hi])
@@ -242,18 +217,16 @@ class ReferenceGenerator(TaskContext):
     def update_hook(self) -> None:
         if not self.seeded:
             self._seed()
+            if self.seed_invalid:
+                n = self.vector_size
+                self.posout.write(invalid(n))
+                self.velout.write(invalid(n))
+                self.accout.write(invalid(n))
+                return
             if not self.seeded:
-                self.report_once("seed", "initial_pos is connected but has no valid sample yet: "
+                self.report_once("seed", "initial_pos is connected but has no sample yet: "
                                  "waiting for it before writing references", logging.ERROR)
                 return
-        bad = self._limits_ok()
-        if bad:  # limits changed while running: keep the joints where they are
-            self.report_once("limits", bad + ": holding the reference", logging.ERROR)
-            self.v = np.zeros(self.vector_size)
-            self.posout.write(self.x.copy())
-            self.velout.write(self.v.copy())
-            self.accout.write(np.zeros(self.vector_size))
-            return
         self._read_goals()
         self.x, self.v, a = profile_step(self.x, self.v, self.goal, self.maxVelocity,
                                          self.maxAcceleration, self.InterpolatorDt)

@@ -3,12 +3,14 @@ import logging
 import math
 
 import numpy as np
+import pytest
 from hypothesis import given, settings, strategies as st
 
 from harness import Harness
 
 from blocks.sources.reference_generator import ReferenceGenerator, clamp_goals, profile_step
 from deployer.core import Activity, ConnPolicy, Engine, State, TaskContext, connect
+from deployer.core.errors import PropertyTypeError
 
 TOL = 1e-9
 
@@ -124,15 +126,19 @@ def test_goal_ports_are_made_at_configure_and_not_duplicated():
 
 def test_configure_and_start_refuse_bad_properties():
     h = Harness(ReferenceGenerator, {**TORSO, "inport_sizes": [1, 2]}, period=0.001)
-    assert not h.configured and "inport_sizes" in h.comp.last_error and "sums to 3" in h.comp.last_error
+    assert not h.configured
+    assert "uut: property inport_sizes sums to 3 ([1, 2]), vector_size is 2" in h.comp.last_error
+    h = Harness(ReferenceGenerator, {**TORSO, "inport_sizes": [2]}, period=0.001)
+    assert not h.configured and "inport_sizes has 1 entry ([2]), number_of_inports is 2" in h.comp.last_error
     h = Harness(ReferenceGenerator, {**TORSO, "maxVelocity": [0.024]}, period=0.001)
-    assert h.configured and not h.started and "maxVelocity" in h.comp.last_error
+    assert h.configured and not h.started
+    assert "maxVelocity has 1 entry ([0.024]), vector_size is 2" in h.comp.last_error
     h = Harness(ReferenceGenerator, {**TORSO, "maxAcceleration": [0.024, 0.0]}, period=0.001)
-    assert not h.started and "maxAcceleration must be > 0" in h.comp.last_error
+    assert not h.started and "maxAcceleration[1] = 0 must be positive" in h.comp.last_error
     h = Harness(ReferenceGenerator, {**TORSO, "minPosition": [0.5, 0.36]}, period=0.001)
-    assert not h.started and "minPosition exceeds maxPosition" in h.comp.last_error
+    assert not h.started and "minPosition exceeds maxPosition at element(s) [0]" in h.comp.last_error
     h = Harness(ReferenceGenerator, {**TORSO, "InterpolatorDt": 0.0}, period=0.001)
-    assert not h.started and "InterpolatorDt" in h.comp.last_error
+    assert not h.started and "InterpolatorDt" in h.comp.last_error and "must be positive" in h.comp.last_error
 
 
 def test_torso_move_from_initial_pos_to_clamped_goals():
@@ -179,17 +185,56 @@ def test_waits_for_initial_pos_and_reset_reference_returns_to_it(caplog):
     np.testing.assert_array_equal(h.output("velout"), [0.0, 0.0])  # at rest, holding there
 
 
-def test_bad_goal_is_skipped(caplog):
+def test_a_nan_goal_is_ignored_and_the_joint_keeps_its_last_valid_goal(caplog):
+    """A goal is a command: a NaN one is dropped (reported once) and the reference goes on
+    being written every period, towards the last valid goal."""
     h = Harness(ReferenceGenerator, TORSO, period=0.001, start=False)
     h.feed("initial_pos", np.array([0.30, 0.40]))
     assert h.comp.start()
+    h.run({"posin1": np.array([0.31])})
     with caplog.at_level(logging.ERROR, logger="deployer"):
         h.run({"posin1": np.array([np.nan])}, n=3)
-        h.run({"posin2": np.array([0.1, 0.2])})
+        h.run({"posin2": np.array([np.inf])})
     assert h.comp.state == State.Running
+    assert len(h.outputs("posout")) == 5
+    np.testing.assert_array_equal(h.comp.goal, [0.31, 0.40])
+    h.step(3000)
+    np.testing.assert_array_equal(h.output("posout"), [0.31, 0.40])
+    messages = [r.getMessage() for r in caplog.records]
+    assert sum("input posin1 received the goal [nan]" in m for m in messages) == 1
+    assert sum("input posin2 received the goal [inf]" in m for m in messages) == 1
+
+
+def test_goal_sizes_follow_the_library_rule(caplog):
+    h = Harness(ReferenceGenerator, {**TORSO, "number_of_inports": 1, "inport_sizes": [2]},
+                period=0.001, start=False)
+    h.feed("initial_pos", np.array([0.30, 0.40]))
+    assert h.comp.start()
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        h.run({"posin1": np.array([0.35, 0.45, 9.0])})    # the extra element is ignored
+        np.testing.assert_array_equal(h.comp.goal, [0.35, 0.45])
+        h.run({"posin1": np.array([0.30])})               # the missing one reads 0: clamped
+    np.testing.assert_array_equal(h.comp.goal, [0.30, 0.360])
+    messages = [r.getMessage() for r in caplog.records]
+    assert sum("input posin1 received 3 values where 2 are expected" in m for m in messages) == 1
+
+
+def test_an_invalid_initial_pos_makes_the_outputs_nan_until_a_valid_one_arrives(caplog):
+    h = Harness(ReferenceGenerator, TORSO, period=0.001, start=False)
+    h.feed("initial_pos", np.array([0.30, np.nan]))
+    with caplog.at_level(logging.ERROR, logger="deployer"):
+        assert h.comp.start()
+        h.step(3)
+    for port in ("posout", "velout", "accout"):
+        assert len(h.outputs(port)) == 3 and np.isnan(np.array(h.outputs(port))).all()
+    assert sum("input initial_pos received [0.3, nan]" in r.getMessage() for r in caplog.records) == 1
+    h.feed("initial_pos", np.array([0.30, 0.40]))
+    h.step()
     np.testing.assert_array_equal(h.output("posout"), [0.30, 0.40])
-    assert any("posin1" in r.getMessage() for r in caplog.records)
-    assert any("posin2" in r.getMessage() and "2 values" in r.getMessage() for r in caplog.records)
+    h.feed("initial_pos", np.array([np.inf, 0.40]))
+    h.comp.operation("resetReference")()                  # a reset onto a bad seed: NaN again
+    h.step()
+    assert np.isnan(h.output("posout")).all()
 
 
 def test_without_initial_pos_connection_it_starts_at_zero(caplog):
@@ -220,33 +265,29 @@ def test_a_goal_clamps_only_its_own_joints():
     np.testing.assert_array_equal(h.output("posout"), [0.31, 0.30])
 
 
-def test_limits_changed_while_running_hold_the_reference_until_good_again(caplog):
-    """The limits are checked every period (the check is skipped only while they are
-    exactly the ones last found good): a script's change and an in-place edit both hold."""
+def test_a_bad_limit_written_while_running_is_refused_and_the_profile_goes_on():
     h = Harness(ReferenceGenerator, TORSO, period=0.001, start=False)
     h.feed("initial_pos", np.array([0.30, 0.40]))
     assert h.comp.start()
     h.run({"posin1": np.array([0.35]), "posin2": np.array([0.44])}, n=20)
     assert h.output("velout")[0] > 0
-    with caplog.at_level(logging.ERROR, logger="deployer"):
-        h.comp.property("maxVelocity").set([0.024, -1.0])
-        h.step()
-        held = h.output("posout").copy()
-        h.step(5)
-    np.testing.assert_array_equal(h.output("posout"), held)
-    np.testing.assert_array_equal(h.output("velout"), [0.0, 0.0])
-    assert sum("maxVelocity must be > 0" in r.getMessage() for r in caplog.records) == 1
-    h.comp.property("maxVelocity").set([0.024, 0.024])
+    for prop, bad, words in (("maxVelocity", [0.024, -1.0], "maxVelocity[1] = -1 must be positive"),
+                             ("maxAcceleration", [0.024, np.nan], "maxAcceleration[1] = nan is not a finite"),
+                             ("minPosition", [0.5, 0.36], "minPosition exceeds maxPosition"),
+                             ("maxPosition", [0.394], "maxPosition has 1 entry ([0.394]), vector_size is 2"),
+                             ("InterpolatorDt", 0.0, "= 0 must be positive")):
+        with pytest.raises(PropertyTypeError, match="refused while uut runs") as err:
+            h.comp.property(prop).set(bad)
+        assert words in str(err.value)
+    with pytest.raises(PropertyTypeError, match="inport_sizes cannot change while uut runs"):
+        h.comp.property("inport_sizes").set([2, 0])
+    before = h.output("posout").copy()
     h.step(5)
-    assert h.output("posout")[0] > held[0]
-    h.comp.maxAcceleration[1] = np.nan  # in place: the same array object, other contents
-    h.step()
-    held = h.output("posout").copy()
-    h.step(5)
-    np.testing.assert_array_equal(h.output("posout"), held)
-    h.comp.maxAcceleration[1] = 0.024
-    h.step(5)
-    assert h.output("posout")[0] > held[0]
+    assert h.output("posout")[0] > before[0]              # still moving, with the old limits
+    assert np.all(np.abs(np.array(h.outputs("velout"))) <= 0.024 * (1 + TOL))
+    h.comp.property("maxVelocity").set([0.01, 0.01])      # a good write takes effect
+    h.step(2000)
+    assert np.abs(np.array(h.outputs("velout")[-1000:])).max() <= 0.01 * (1 + TOL)
 
 
 def test_clamp_goals_is_numpys_clip_bit_for_bit():
