@@ -12,6 +12,7 @@ import numpy as np
 
 from deployer.core import Output, Property, TaskContext, component
 from deployer.core.errors import suggest
+from deployer.core.samples import invalid
 from deployer.core.types import all_finite
 
 
@@ -114,6 +115,12 @@ def load_csv(path: str | Path) -> Trajectory:
     return _table(data[:, 0], data[:, 1:], str(path))
 
 
+def _one_source(comp: TaskContext, trajectory: str) -> str | None:
+    if bool(comp.file) != bool(trajectory):
+        return None
+    return (f"and file: set exactly one of them (file {comp.file!r}, trajectory {trajectory!r})")
+
+
 # A built-in, so the player is usable without any package registering one.
 register_trajectory("ramp", (np.array([0.0, 1.0]), np.array([[0.0], [1.0]])))
 
@@ -126,13 +133,20 @@ class TrajectoryPlayer(TaskContext):
 
     The source is ``file`` (a CSV: header row, then time [s] and vector_size values per
     row) or ``trajectory`` (a name registered with ``register_trajectory``); exactly one.
-    Time 0 of the trajectory is the moment the component starts.
+    Time 0 of the trajectory is the moment the component starts. Configure loads the
+    source (start loads it again if it was changed since).
+
+    Bad data: a table is checked when it is loaded (finite, rising times, vector_size
+    columns). A registered function that gives NaN or inf at some time has them written
+    as they are; one that gives another number of values than vector_size writes NaN
+    (invalid) instead. Each is reported once per start.
     """
 
-    vector_size = Property("int", 1, "number of values per row")
+    vector_size = Property("int", 1, "number of values per row", min=1, structural=True)
     file = Property("string", "", "CSV file: header row, then time [s], values...; relative "
-                    "paths from the working directory")
-    trajectory = Property("string", "", "name of a registered trajectory (instead of file)")
+                    "paths from the working directory", structural=True)
+    trajectory = Property("string", "", "name of a registered trajectory (instead of file)",
+                          check=_one_source, structural=True)
     loop = Property("bool", False, "restart at the end instead of finishing")
 
     out = Output("doubles", size="vector_size", doc="the trajectory's values now")
@@ -149,11 +163,6 @@ class TrajectoryPlayer(TaskContext):
         key = (self.file, self.trajectory, self.vector_size)
         if key == self._loaded_key:
             return
-        self.require(self.vector_size >= 1,
-                     f"{self.name}: property vector_size must be at least 1, got {self.vector_size}")
-        self.require(bool(self.file) != bool(self.trajectory),
-                     f"{self.name}: set exactly one of the properties file and trajectory "
-                     f"(file {self.file!r}, trajectory {self.trajectory!r})")
         if self.file:
             try:
                 source = load_csv(self.file)
@@ -197,12 +206,15 @@ class TrajectoryPlayer(TaskContext):
             elif t >= end - 1e-9:
                 t, at_end = end, True
         values = src.sample(t)
-        if values.size != self.vector_size or not all_finite(values):
-            self.report_once("values", f"trajectory gave {values.tolist()} at t={t:g} s, expected "
-                             f"{self.vector_size} finite values: holding the previous output",
+        if values.size != self.vector_size:
+            self.report_once("size", f"trajectory {self.trajectory!r} gave {values.size} values at "
+                             f"t={t:g} s where vector_size is {self.vector_size}: out reads NaN",
                              logging.ERROR)
-        else:
-            self.out.write(values)
+            values = invalid(self.vector_size)
+        elif not all_finite(values):
+            self.report_once("values", f"trajectory {self.trajectory!r} gave {values.tolist()} at "
+                             f"t={t:g} s: written as they are", logging.ERROR)
+        self.out.write(values)
         self.done.write(at_end)
         if at_end and not self.finished:
             self.finished = True

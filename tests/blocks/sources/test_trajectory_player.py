@@ -1,4 +1,6 @@
 """SOURCES::TrajectoryPlayer: CSV files and registered trajectories on the engine clock."""
+import logging
+
 import numpy as np
 import pytest
 
@@ -6,6 +8,7 @@ from harness import Harness
 
 from blocks.sources.trajectory_player import (TrajectoryPlayer, lookup_trajectory,
                                               register_trajectory, trajectory_names)
+from deployer.core.errors import PropertyTypeError
 
 TIMES = np.array([0.0, 0.004, 0.010])
 VALUES = np.array([[0.0, 1.0], [0.4, 1.0], [0.4, -2.0]])
@@ -77,7 +80,9 @@ def test_configuration_errors_name_what_is_wrong(csv_file, tmp_path):
     h = Harness(TrajectoryPlayer, {"vector_size": 1, "trajectory": "rampp"}, period=0.001)
     assert not h.configured and "rampp" in h.comp.last_error and "did you mean: ramp" in h.comp.last_error
     h = Harness(TrajectoryPlayer, {"vector_size": 2, "file": csv_file, "trajectory": "ramp"})
-    assert not h.configured and "exactly one" in h.comp.last_error
+    assert not h.configured and "uut: property trajectory and file: set exactly one of them" in h.comp.last_error
+    h = Harness(TrajectoryPlayer, {"vector_size": 0, "file": csv_file})
+    assert not h.configured and "vector_size" in h.comp.last_error and "at least 1" in h.comp.last_error
     h = Harness(TrajectoryPlayer, {"vector_size": 2, "file": str(tmp_path / "missing.csv")})
     assert not h.configured and "missing.csv" in h.comp.last_error
     bad = tmp_path / "bad.csv"
@@ -91,3 +96,28 @@ def test_lookup_unknown_name_raises_with_suggestions():
         lookup_trajectory("rmap")
     with pytest.raises(ValueError):
         register_trajectory("test_bad", ([0.0, 1.0], [[1.0]]))
+
+
+def test_a_function_giving_nan_or_the_wrong_width_is_written_not_held(caplog):
+    register_trajectory("test_gap", lambda t: np.array([np.nan if 0.0015 < t[0] < 0.0035 else 1.0, 2.0]))
+    h = Harness(TrajectoryPlayer, {"vector_size": 2, "trajectory": "test_gap"}, period=0.001)
+    with caplog.at_level(logging.ERROR, logger="deployer"):
+        h.step(5)
+    got = np.array(h.outputs("out"))
+    assert len(got) == 5 and np.isnan(got[2:4, 0]).all() and got[4].tolist() == [1.0, 2.0]
+    assert sum("written as they are" in r.getMessage() for r in caplog.records) == 1
+    register_trajectory("test_widening", lambda t: np.zeros(1 if t[0] < 0.002 else 3))
+    h = Harness(TrajectoryPlayer, {"vector_size": 1, "trajectory": "test_widening"}, period=0.001)
+    h.step(3)
+    assert [s[0] for s in h.outputs("out")[:2]] == [0.0, 0.0] and np.isnan(h.output("out")[0])
+
+
+def test_the_source_cannot_change_while_playing(csv_file):
+    h = Harness(TrajectoryPlayer, {"vector_size": 2, "file": csv_file}, period=0.001)
+    with pytest.raises(PropertyTypeError, match="file cannot change while uut runs"):
+        h.comp.property("file").set("other.csv")
+    with pytest.raises(PropertyTypeError, match="trajectory cannot change while uut runs"):
+        h.comp.property("trajectory").set("ramp")
+    assert h.comp.file == csv_file and h.comp.trajectory == ""
+    h.step(3)
+    assert len(h.outputs("out")) == 3
