@@ -4,8 +4,6 @@ Not a component: the family ``__init__`` does not need to import it.
 """
 from __future__ import annotations
 
-import logging
-import math
 from collections.abc import Callable
 from typing import Any
 
@@ -64,39 +62,6 @@ def one_per_element(sizes: str, of: str = "the inputs") -> Check:
         return (f"has {_entries(len(value))} ({shown(value)}), one per element of {of}: "
                 f"{sizes} {parts} sum to {total}")
     return rule
-
-
-def checked_vector(comp: TaskContext, port: str, sample: Any, size: int) -> np.ndarray | None:
-    """``sample`` as a float vector of ``size`` finite values, or None when it has another
-    size or holds NaN/inf: the caller skips such a sample. Each kind of problem on each port
-    is logged once per start (``comp.report_once``, level ERROR)."""
-    try:
-        x = np.asarray(sample, dtype=float)
-    except (TypeError, ValueError):
-        comp.report_once(f"{port}:type", f"port {port} received a {type(sample).__name__}, "
-                         f"expected {size} doubles: sample skipped", logging.ERROR)
-        return None
-    if x.ndim != 1 or x.size != size:
-        comp.report_once(f"{port}:size", f"port {port} received {x.size} values, expected "
-                         f"{size}: sample skipped", logging.ERROR)
-        return None
-    if not all(map(math.isfinite, x.tolist())):  # all_finite, knowing x is 1-D float
-        comp.report_once(f"{port}:nan", f"port {port} received a non-finite value {x.tolist()}: "
-                         "sample skipped", logging.ERROR)
-        return None
-    return x
-
-
-def size_problem(prop: str, value: Any, expected: int, size_prop: str) -> str:
-    """An array property of the wrong length, without the component's name (for
-    ``report_once``, which adds it)."""
-    return (f"property {prop} has {len(value)} entries ({list(np.asarray(value).tolist())}), "
-            f"expected {expected} ({size_prop})")
-
-
-def size_error(comp: TaskContext, prop: str, value: Any, expected: int, size_prop: str) -> str:
-    """The standard message for an array property of the wrong length (for ``require``)."""
-    return f"{comp.name}: {size_problem(prop, value, expected, size_prop)}"
 
 
 class DynamicInterface:
