@@ -8,9 +8,29 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component, operation
 from deployer.core.errors import DeployerError
+from deployer.core.samples import conform
 from deployer.core.types import all_finite
 
 MAX_ENCODERS = 10
+
+def _encoder_count(comp: TaskContext, enc2si: np.ndarray) -> str | None:
+    n = len(enc2si)
+    if 1 <= n <= MAX_ENCODERS:
+        return None
+    return f"has {_entries(n)}; it sets the number of encoders, which must be 1..{MAX_ENCODERS}"
+
+
+def _one_offset_per_encoder(comp: TaskContext, offset: np.ndarray) -> str | None:
+    n = len(comp.enc2SI)
+    if len(offset) in (0, n):
+        return None
+    return f"has {_entries(len(offset))}, enc2SI has {n} (offset must be empty or one per encoder)"
+
+
+def _entries(k: int) -> str:
+    return f"{k} entr{'y' if k == 1 else 'ies'}"
+
+
 #: Counter values below this convert to float exactly (float(value) is what the general
 #: path of _raw_value does, so above it a value may round).
 _EXACT = 2 ** 53
@@ -26,15 +46,29 @@ class ReadEncoders(TaskContext):
     ``base`` makes the first sample after configure read ``offset`` (0 by default);
     ``in_reNull`` does the same again, ``in_init`` / ``ResetEncoders`` make the current
     position read the given values. ``vel`` is the change in SI position between two
-    samples of that encoder divided by the engine-clock time between them.
+    samples of that encoder divided by the engine-clock time between them. Nothing is
+    written until every encoder has delivered a sample.
+
+    Every property is checked at configure (and on every write while running);
+    ``encoderbits`` and ``enc2SI`` shape the unwrapping and the ports, so they cannot
+    change while running.
+
+    Bad data: a sample that is not a counter value (NaN, not an integer) makes that
+    encoder's ``out``, ``vel`` and ``out_enc`` NaN until its next valid sample; the
+    unwrapping keeps its last valid count, and the next valid sample's velocity is taken
+    over the whole gap. A counter value outside ``0..encoderbits-1`` is taken modulo the
+    range. ``in_init`` follows the library's size rule (missing elements read as 0, extra
+    ones are ignored: deployer/core/samples.py); a command with a NaN or inf is ignored
+    (the positions keep their calibration). Each is reported once per configure.
     """
 
     encoderbits = Property("int", 65536, "counter range: the raw value wraps at this count "
-                           "(65536 for a 16-bit counter)", unit="counts")
+                           "(65536 for a 16-bit counter)", unit="counts", min=2, structural=True)
     enc2SI = Property("array", [], "SI units per count, one entry per encoder (1..10); "
-                      "its length sets the number of encoders", unit="rad/count or m/count")
+                      "its length sets the number of encoders", unit="rad/count or m/count",
+                      check=_encoder_count, structural=True)
     offset = Property("array", [], "position at the first sample and after a reNull, one per "
-                      "encoder; empty means zeros", unit="rad or m")
+                      "encoder; empty means zeros", unit="rad or m", check=_one_offset_per_encoder)
 
     out = Output("doubles", size="n_encoders", doc="position per encoder [SI]")
     vel = Output("doubles", size="n_encoders", doc="velocity per encoder [SI/s], engine-clock "
@@ -49,24 +83,14 @@ class ReadEncoders(TaskContext):
         #: number of encoders (len(enc2SI) at configure): the size of every vector port
         self.n_encoders = 0
         self._enc_ports: list[Any] = []
+        self._e2si: list[float] = []
+        self._range = self.encoderbits
         self._reset_state()
 
     # -- lifecycle ---------------------------------------------------------------------
     def configure_hook(self) -> bool:
-        n = len(self.enc2SI)
-        self.require(1 <= n <= MAX_ENCODERS,
-                     f"{self.name}: property enc2SI has {n} entries; it sets the number of "
-                     f"encoders, which must be 1..{MAX_ENCODERS}")
-        self.require(bool(np.all(np.isfinite(self.enc2SI))),
-                     f"{self.name}: property enc2SI must be finite, got {list(self.enc2SI)}")
-        self.require(self.encoderbits >= 2,
-                     f"{self.name}: property encoderbits must be >= 2, got {self.encoderbits}")
-        self.require(len(self.offset) in (0, n),
-                     f"{self.name}: property offset has {len(self.offset)} entries, "
-                     f"enc2SI has {n} (offset must be empty or one per encoder)")
-        self.require(bool(np.all(np.isfinite(self.offset))),
-                     f"{self.name}: property offset must be finite, got {list(self.offset)}")
-        self.n_encoders = n
+        self.check_properties()  # offset too: the real scripts set everything before configure
+        n = self.n_encoders = len(self.enc2SI)
         # keep ports that already exist (and their connections) on a second configure
         for i in range(1, MAX_ENCODERS + 1):
             name = f"enc{i}_in"
@@ -80,10 +104,16 @@ class ReadEncoders(TaskContext):
         return True
 
     def start_hook(self) -> bool:
+        self.require(len(self.enc2SI) == self.n_encoders,
+                     f"{self.name}: property enc2SI has {len(self.enc2SI)} entries since configure "
+                     f"made {self.n_encoders} encoder inputs: configure again")
         for port in self._enc_ports:
             self.require(port.connected(), f"{self.name}: input {port.name} is not connected "
                          f"(enc2SI has {self.n_encoders} entries, so enc1_in..enc{self.n_encoders}_in "
                          "are needed)")
+        # both are fixed while running (structural): the update reads them as plain numbers
+        self._e2si = self.enc2SI.tolist()
+        self._range = self.encoderbits
         # the unwrapping and the calibration survive a stop/start; the velocity does not,
         # since the time between the last sample before the stop and the next is arbitrary
         self._t_last = [None] * self.n_encoders
@@ -101,7 +131,9 @@ class ReadEncoders(TaskContext):
         # the per-encoder state in lists of floats: the update works on one element at a
         # time, and numpy's scalar indexing and arithmetic cost ~0.1-0.3 us an operation
         n = self.n_encoders
-        self._raw: list[int | None] = [None] * n
+        self._raw: list[int | None] = [None] * n  # the last valid counter value
+        self._heard = [False] * n                  # delivered anything since configure
+        self._bad = [False] * n                    # the latest sample was not a counter value
         self._turns = [0] * n
         self._counts = [0.0] * n
         self._base = [0.0] * n
@@ -112,20 +144,19 @@ class ReadEncoders(TaskContext):
     # -- run time ----------------------------------------------------------------------
     def update_hook(self) -> None:
         now = self.time()
-        half = self.encoderbits / 2.0
-        e2si = self.enc2SI
-        # enc2SI as floats, unless a script made it something else while running (then
-        # numpy's indexing, broadcasting or error, as ever)
-        fast = type(e2si) is np.ndarray and e2si.dtype == np.float64 and e2si.shape == (self.n_encoders,)
-        if fast:
-            e2si = e2si.tolist()
+        bits = self._range
+        half = bits / 2.0
+        e2si = self._e2si
         for i, port in enumerate(self._enc_ports):
             status, msg = port.read()
             if status != NewData:
                 continue
+            self._heard[i] = True
             raw = self._raw_value(i, msg)
             if raw is None:
+                self._bad[i] = True
                 continue
+            self._bad[i] = False
             prev = self._raw[i]
             if prev is None:
                 self._raw[i] = raw
@@ -138,13 +169,10 @@ class ReadEncoders(TaskContext):
                 self._turns[i] -= 1
             elif jump < -half:     # went forwards through the top
                 self._turns[i] += 1
-            counts = self._turns[i] * self.encoderbits + raw
+            counts = self._turns[i] * bits + raw
             t_last = self._t_last[i]
             if t_last is not None and now > t_last:
-                c = self._counts[i]
-                if not fast:
-                    c = np.float64(c)  # numpy's promotion, with the counts' former element type
-                self._vel[i] = float(e2si[i] * (counts - c) / (now - t_last))
+                self._vel[i] = e2si[i] * (counts - self._counts[i]) / (now - t_last)
             self._raw[i] = raw
             self._counts[i] = float(counts)
             self._t_last[i] = now
@@ -155,21 +183,31 @@ class ReadEncoders(TaskContext):
         status, init = self.in_init.read()
         if status == NewData:
             self._init(init)
-        if not self._all_seen():
+        if False in self._heard:
             return
-        if self._pending is not None:
+        if self._pending is not None and self._all_seen():
             self._set_positions(self._pending)
             self._pending = None
-        if fast:  # enc2SI * counts + base element by element: the same two roundings
-            self.out.write(np.array([e * c + b for e, c, b in zip(e2si, self._counts, self._base)]))
-        else:
-            self.out.write(self.enc2SI * np.array(self._counts) + np.array(self._base))
+        if True in self._bad or None in self._raw:
+            self._write_with_nan()
+            return
+        # enc2SI * counts + base element by element: the same two roundings as numpy's
+        self.out.write(np.array([e * c + b for e, c, b in zip(e2si, self._counts, self._base)]))
         self.vel.write(np.array(self._vel))
         self.out_enc.write(np.array(self._counts))
 
+    def _write_with_nan(self) -> None:
+        """The outputs with NaN for every encoder whose latest sample was not a counter."""
+        nan = math.nan
+        good = [not bad and raw is not None for bad, raw in zip(self._bad, self._raw)]
+        self.out.write(np.array([e * c + b if ok else nan for ok, e, c, b
+                                 in zip(good, self._e2si, self._counts, self._base)]))
+        self.vel.write(np.array([v if ok else nan for ok, v in zip(good, self._vel)]))
+        self.out_enc.write(np.array([c if ok else nan for ok, c in zip(good, self._counts)]))
+
     def _raw_value(self, i: int, msg: Any) -> int | None:
         value = getattr(msg, "value", None)
-        if type(value) is int and 0 <= value < self.encoderbits and value < _EXACT:
+        if type(value) is int and 0 <= value < self._range and value < _EXACT:
             return value  # what the checks below make of a counter value in range
         try:
             raw = float(value)
@@ -177,14 +215,15 @@ class ReadEncoders(TaskContext):
             raw = math.nan
         if not math.isfinite(raw) or not raw.is_integer():
             self.report_once(f"bad{i}", f"enc{i + 1}_in delivered {value!r}, not a counter "
-                             "value: sample ignored", until="configure")
+                             "value: that encoder reads NaN until its next valid sample",
+                             until="configure")
             return None
         raw_int = int(raw)
-        if not 0 <= raw_int < self.encoderbits:
+        if not 0 <= raw_int < self._range:
             self.report_once(f"range{i}", f"enc{i + 1}_in delivered {raw_int}, outside "
-                             f"0..{self.encoderbits - 1} (encoderbits): taken modulo the range",
+                             f"0..{self._range - 1} (encoderbits): taken modulo the range",
                              until="configure")
-            raw_int %= self.encoderbits
+            raw_int %= self._range
         return raw_int
 
     def _renull(self) -> None:
@@ -197,11 +236,10 @@ class ReadEncoders(TaskContext):
 
     def _init(self, init: Any) -> None:
         """in_init delivered new positions."""
-        values = np.asarray(init, dtype=float).ravel()
-        if values.size != self.n_encoders or not all_finite(values):
-            self.report_once("init", f"in_init delivered {values.size} values "
-                             f"{list(values)}; expected {self.n_encoders} finite ones: ignored",
-                             until="configure")
+        values = conform(self, "in_init", init, self.n_encoders)
+        if not all_finite(values):
+            self.report_once("init", f"in_init delivered {values.tolist()}, not {self.n_encoders} "
+                             "finite positions: ignored, the calibration stays", until="configure")
             return
         self._request_positions(values)
 
@@ -215,6 +253,7 @@ class ReadEncoders(TaskContext):
         self._base = (values - self.enc2SI * np.array(self._counts)).tolist()
 
     def _all_seen(self) -> bool:
+        """Every encoder has delivered a valid counter value."""
         return self.n_encoders > 0 and None not in self._raw  # the raw values are ints or None
 
     def _offset(self, i: int) -> float:

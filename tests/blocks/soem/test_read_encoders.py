@@ -7,6 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from blocks.soem.read_encoders import ReadEncoders
 from deployer.core import DeployerError, State
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import EncoderMsg
 from harness import Harness
 
@@ -41,9 +42,10 @@ def test_ports_are_made_at_configure_one_per_encoder():
 @pytest.mark.parametrize("props, words", [
     ({"enc2SI": []}, ["enc2SI", "0 entries"]),
     ({"enc2SI": [1.0] * 11}, ["enc2SI", "11 entries"]),
-    ({"enc2SI": [1.0, 1.0], "offset": [0.0]}, ["offset", "1 entries"]),
-    ({"enc2SI": [1.0], "encoderbits": 1}, ["encoderbits", "1"]),
-    ({"enc2SI": [float("nan")]}, ["enc2SI", "finite"]),
+    ({"enc2SI": [1.0, 1.0], "offset": [0.0]}, ["offset has 1 entry, enc2SI has 2"]),
+    ({"enc2SI": [1.0], "offset": [np.inf]}, ["offset[0] = inf is not a finite number"]),
+    ({"enc2SI": [1.0], "encoderbits": 1}, ["encoderbits", "= 1 must be at least 2"]),
+    ({"enc2SI": [float("nan")]}, ["enc2SI[0] = nan is not a finite number"]),
 ])
 def test_bad_configuration_is_refused_naming_component_and_property(props, words):
     h = Harness(ReadEncoders, props, name="Encoders")
@@ -176,15 +178,52 @@ def test_ResetEncoders_before_the_first_sample_applies_at_it():
     np.testing.assert_allclose(h.output("out"), [0.25, 0.5])
 
 
-def test_bad_in_init_is_ignored_with_one_log_message(caplog):
+def test_in_init_follows_the_size_rule_and_a_nan_one_is_ignored_with_one_message(caplog):
     h = make()
     feed(h, 0, 0)
     with caplog.at_level(logging.WARNING, logger="deployer"):
         for _ in range(3):
-            h.feed("in_init", np.array([1.0, 2.0, 3.0]))
+            h.feed("in_init", np.array([1.0, np.nan]))
             feed(h, 0, 0)
-    np.testing.assert_allclose(h.output("out"), [0.0, 0.0])
-    assert sum("in_init" in r.message for r in caplog.records) == 1
+        np.testing.assert_allclose(h.output("out"), [0.0, 0.0])   # the calibration stays
+        h.feed("in_init", np.array([1.0, 2.0, 3.0]))                # the extra value is ignored
+        feed(h, 0, 0)
+        np.testing.assert_allclose(h.output("out"), [1.0, 2.0])
+    messages = [r.getMessage() for r in caplog.records]
+    assert sum("in_init delivered [1.0, nan]" in m and "ignored" in m for m in messages) == 1
+    assert sum("input in_init received 3 values where 2 are expected" in m for m in messages) == 1
+
+
+def test_a_sample_that_is_not_a_counter_reads_nan_and_the_unwrapping_resumes(caplog):
+    """It used to be dropped: the outputs kept the last position, as if the wheel stood."""
+    h = make(enc2si=(1.0, 1.0))
+    feed(h, 65530, 100)
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        h.feed("enc1_in", EncoderMsg(value=5))
+        h.feed("enc2_in", EncoderMsg(value=float("nan")))
+        h.step()
+        out, vel, counts = h.output("out"), h.output("vel"), h.output("out_enc")
+        assert out[0] == 11.0 and np.isnan(out[1]) and np.isnan(vel[1]) and np.isnan(counts[1])
+        h.feed("enc1_in", EncoderMsg(value=6))
+        h.feed("enc2_in", EncoderMsg(value=None))
+        h.step()
+        assert np.isnan(h.output("out")[1])
+    feed(h, 7, 103)                                   # valid again: +3 counts over 3 ms
+    np.testing.assert_array_equal(h.output("out"), [13.0, 3.0])
+    np.testing.assert_allclose(h.output("vel"), [1000.0, 1000.0])
+    assert sum("enc2_in delivered" in r.getMessage() for r in caplog.records) == 1
+    assert h.comp.state == State.Running
+
+
+def test_an_encoder_whose_first_sample_is_bad_reads_nan_not_silence():
+    h = make(enc2si=(1.0, 1.0))
+    h.feed("enc1_in", EncoderMsg(value=10))
+    h.feed("enc2_in", EncoderMsg(value="x"))
+    h.step()
+    out = h.output("out")
+    assert out[0] == 0.0 and np.isnan(out[1])
+    feed(h, 11, 500)                                  # its first valid sample reads offset
+    np.testing.assert_array_equal(h.output("out"), [1.0, 0.0])
 
 
 def test_out_of_range_raw_value_is_taken_modulo_and_logged_once(caplog):
@@ -243,20 +282,31 @@ def test_nothing_is_written_until_every_encoder_reported():
     np.testing.assert_allclose(h.output("out"), [0.001, 0.0])
 
 
-# -- exactness of the float paths ----------------------------------------------------------
-def test_enc2SI_changed_while_running_scales_from_the_next_sample():
-    h = make(enc2si=(0.001, 0.002))
+# -- run-time writes and exactness ----------------------------------------------------------
+def test_bad_writes_while_running_are_refused_and_the_old_values_kept():
+    h = make(enc2si=(0.001, 0.002), offset=(0.5, 0.5))
     feed(h, 100, 200)
+    for prop, bad in (("enc2SI", [0.003, -0.5]), ("enc2SI", [1.0]), ("encoderbits", 4096)):
+        with pytest.raises(PropertyTypeError, match=f"{prop} cannot change while uut runs"):
+            h.comp.property(prop).set(bad)
+    for bad, words in (([1.0], "offset has 1 entry, enc2SI has 2"),
+                       ([np.nan, 0.0], "offset[0] = nan is not a finite number")):
+        with pytest.raises(PropertyTypeError, match="refused while uut runs; it stays") as err:
+            h.comp.property("offset").set(bad)
+        assert words in str(err.value)
     feed(h, 110, 190)
-    h.comp.property("enc2SI").set([0.003, -0.5])
-    feed(h, 130, 170)
-    # base from the first sample: offset 0 - 0.001 * 100, 0 - 0.002 * 200
-    np.testing.assert_array_equal(h.output("out"), [0.003 * 130 + (0.0 - 0.001 * 100),
-                                                    -0.5 * 170 + (0.0 - 0.002 * 200)])
-    np.testing.assert_array_equal(h.output("vel"), [0.003 * 20 / 0.001, -0.5 * -20 / 0.001])
-    h.comp.property("enc2SI").set([1.0])  # another size while running: numpy's indexing error
-    feed(h, 131, 171)
-    assert h.comp.state == State.Exception
+    np.testing.assert_allclose(h.output("out"), [0.5 + 0.01, 0.5 - 0.02])
+    h.comp.property("offset").set([0.0, 0.0])         # a good one is used at the next reNull
+    h.feed("in_reNull", True)
+    feed(h, 110, 190)
+    np.testing.assert_allclose(h.output("out"), [0.0, 0.0])
+
+
+def test_start_refuses_an_enc2SI_resized_since_configure():
+    h = make(enc2si=(1.0, 1.0), start=False)
+    h.comp.property("enc2SI").set([1.0, 1.0, 1.0])    # allowed while stopped ...
+    assert not h.comp.start()                         # ... but the ports are those of configure
+    assert "enc2SI has 3 entries since configure made 2 encoder inputs: configure again" in h.comp.last_error
 
 
 def test_a_counter_value_beyond_2_53_goes_through_a_float_as_any_other():
