@@ -6,6 +6,7 @@ import pytest
 
 from blocks.soem.analog_ins_generic import AnalogInsGeneric
 from deployer.core import State
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import AnalogMsg, Float32MultiArray
 from harness import Harness
 
@@ -52,7 +53,8 @@ def test_entries_can_be_reordered_and_repeated():
     ({"from_which_entry": [1, 2, 3, 1, 2, 4]}, ["from_which_entry[5]", "is 4", "1..3"]),
     ({"from_which_inport": [1, 1, 1, 2, 2, 3]}, ["from_which_inport[5]", "is 3", "1..2"]),
     ({"from_which_entry": [0, 2, 3, 1, 2, 3]}, ["from_which_entry[0]", "is 0"]),
-    ({"inport_dimensions": []}, ["inport_dimensions", "empty"]),
+    ({"inport_dimensions": []}, ["inport_dimensions is empty"]),
+    ({"outport_dimensions": [1, 0, 5]}, ["outport_dimensions[1] = 0 must be at least 1"]),
 ])
 def test_bad_configuration_names_the_property(change, words):
     h = Harness(AnalogInsGeneric, {**BASE, **change}, name="Ains")
@@ -69,7 +71,9 @@ def test_start_fails_when_an_input_is_not_connected():
     assert "beckhoffmsg_in_2" in h.comp.last_error
 
 
-def test_short_messages_and_nan_hold_the_last_good_value(caplog):
+def test_short_messages_read_zeros_and_nan_is_picked_as_it_is(caplog):
+    """They used to hold the last good value: a measurement that stood still in silence.
+    Now the library's size rule applies, and NaN reaches the safeties behind the picks."""
     h = Harness(AnalogInsGeneric, BASE)
     h.feed("beckhoffmsg_in_1", AnalogMsg(values=np.array([24.0, 3.0, 2.5])))
     h.feed("beckhoffmsg_in_2", AnalogMsg(values=np.array([2.1, 2.2, 2.3])))
@@ -79,11 +83,30 @@ def test_short_messages_and_nan_hold_the_last_good_value(caplog):
             h.feed("beckhoffmsg_in_1", AnalogMsg(values=np.array([1.0])))
             h.feed("beckhoffmsg_in_2", AnalogMsg(values=np.array([2.0, np.nan, 2.4])))
             h.step()
-    np.testing.assert_array_equal(h.output("stdvect_out_1"), [24.0])
-    np.testing.assert_array_equal(h.output("stdvect_out_3"), [2.5, 2.0, 2.2, 2.4])
-    assert len([r for r in caplog.records if "beckhoffmsg_in_1" in r.message]) == 1
-    assert len([r for r in caplog.records if "beckhoffmsg_in_2" in r.message]) == 1
+    np.testing.assert_array_equal(h.output("stdvect_out_1"), [1.0])
+    np.testing.assert_array_equal(h.output("stdvect_out_2"), [0.0])
+    out = h.output("stdvect_out_3")
+    assert out[:2].tolist() == [0.0, 2.0] and np.isnan(out[2]) and out[3] == 2.4
+    assert np.isnan(h.output("rosmsg_out_3").data[2])
+    messages = [r.getMessage() for r in caplog.records]
+    assert len(messages) == 1   # NaN is a value: only the size is reported, once
+    assert messages[0].startswith("uut: input beckhoffmsg_in_1 received 1 values where 3 are "
+                                  "expected: the missing elements read as 0")
+    h.feed("beckhoffmsg_in_1", AnalogMsg(values=["a", "b", "c"]))  # not numbers: NaN
+    h.step()
+    assert np.isnan(h.output("stdvect_out_1")).all()
     assert h.comp.state == State.Running
+
+
+def test_nothing_can_change_while_running():
+    h = Harness(AnalogInsGeneric, BASE)
+    for prop, value in (("from_which_entry", [1, 1, 1, 1, 1, 1]), ("inport_dimensions", [3])):
+        with pytest.raises(PropertyTypeError, match=f"{prop} cannot change while uut runs"):
+            h.comp.property(prop).set(value)
+    assert h.comp.from_which_entry == BASE["from_which_entry"]
+    h.feed("beckhoffmsg_in_1", AnalogMsg(values=np.array([24.5, 3.3, 2.9])))
+    h.step()
+    np.testing.assert_array_equal(h.output("stdvect_out_2"), [3.3])
 
 
 def test_a_longer_message_is_accepted():
