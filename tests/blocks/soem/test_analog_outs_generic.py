@@ -7,6 +7,7 @@ from hypothesis import given, settings, strategies as st
 
 from blocks.soem.analog_outs_generic import AnalogOutsGeneric
 from deployer.core import State
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import AnalogMsg
 from deployer.core.types import lookup_type
 from harness import Harness
@@ -76,12 +77,13 @@ def test_routing_matches_an_independent_scatter(data):
 
 
 @pytest.mark.parametrize("change, words", [
-    ({"input_sizes": [2]}, ["input_sizes", "numberofinports is 2"]),
-    ({"output_sizes": [3, 3, 1]}, ["output_sizes", "numberofoutports is 2"]),
-    ({"output_positions": [1, 1, 0, 0, 1]}, ["output_positions", "5 entries"]),
-    ({"output_positions": [1, 1, 1, 0, 1, 1]}, ["output_positions", "5 slots used", "4 values"]),
-    ({"output_positions": [1, 2, 0, 0, 1, 1]}, ["output_positions", "0 and 1"]),
-    ({"numberofinports": 0, "input_sizes": []}, ["numberofinports", "0"]),
+    ({"input_sizes": [2]}, ["input_sizes has 1 entry ([2]), numberofinports is 2"]),
+    ({"output_sizes": [3, 3, 1]}, ["output_sizes has 3 entries ([3, 3, 1]), numberofoutports is 2"]),
+    ({"output_positions": [1, 1, 0, 0, 1]}, ["output_positions has 5 entries, output_sizes [3, 3] sum to 6"]),
+    ({"output_positions": [1, 1, 1, 0, 1, 1]},
+     ["output_positions marks 5 slots used, the inputs (input_sizes [2, 2]) carry 4 values"]),
+    ({"output_positions": [1, 2, 0, 0, 1, 1]}, ["output_positions[1] = 2 must be at most 1"]),
+    ({"numberofinports": 0, "input_sizes": []}, ["numberofinports", "= 0 must be at least 1"]),
 ])
 def test_bad_configuration_names_the_property(change, words):
     h = Harness(AnalogOutsGeneric, {**BASE, **change}, name="Motor")
@@ -98,20 +100,28 @@ def test_start_fails_when_an_input_is_not_connected():
     assert "in2" in h.comp.last_error
 
 
-def test_bad_samples_send_zeros_not_garbage_and_log_once(caplog):
+def test_sizes_follow_the_library_rule_and_nan_never_reaches_the_hardware(caplog):
     h = Harness(AnalogOutsGeneric, BASE)
     h.feed("in1", np.array([1.0, 2.0]))
     h.feed("in2", np.array([3.0, 4.0]))
     h.step()
     with caplog.at_level(logging.WARNING, logger="deployer"):
         for _ in range(2):
-            h.feed("in1", np.array([1.0, 2.0, 5.0]))
-            h.feed("in2", np.array([np.nan, 4.0]))
+            h.feed("in1", np.array([1.0, 2.0, 5.0]))     # the extra value is ignored
+            h.feed("in2", np.array([np.nan, 4.0]))       # NaN: 0 (no current), not garbage
             h.step()
-    np.testing.assert_array_equal(values(h, 1), [0.0, 0.0, 0.0])
-    np.testing.assert_array_equal(values(h, 2), [0.0, 0.0, 4.0])
-    assert len([r for r in caplog.records if "in1" in r.message]) == 1
-    assert len([r for r in caplog.records if "in2" in r.message]) == 1
+        h.feed("in1", np.array([7.0]))                   # the missing value reads as 0
+        h.feed("in2", "not numbers")                     # unreadable: NaN, so 0
+        h.step()
+    assert len(h.outputs("out1")) == 4                   # written every update
+    np.testing.assert_array_equal(h.outputs("out2")[-2].values, [0.0, 0.0, 4.0])
+    np.testing.assert_array_equal(values(h, 1), [7.0, 0.0, 0.0])
+    np.testing.assert_array_equal(values(h, 2), [0.0, 0.0, 0.0])
+    messages = [r.getMessage() for r in caplog.records]
+    assert sum("input in1 received 3 values where 2 are expected" in m for m in messages) == 1
+    assert sum("input in1 received 1 values where 2 are expected" in m for m in messages) == 0  # one per port
+    assert sum("input in2 received [nan, 4.0]" in m and "not sent to the hardware" in m
+               for m in messages) == 1
     assert h.comp.state == State.Running
 
 
@@ -125,21 +135,12 @@ def test_stop_writes_zeros():
     np.testing.assert_array_equal(values(h, 2), [0.0, 0.0, 0.0])
 
 
-def test_sizes_changed_while_running_route_as_numpy_does():
-    """The routing runs on floats while the sizes are the configured ones; after a script
-    changes them while running it is numpy's scatter as before (here: one value
-    broadcast into every used slot; too few values: an error)."""
-    h = Harness(AnalogOutsGeneric, {**BASE, "numberofinports": 1, "input_sizes": [4]})
-    h.feed("in1", np.array([1.0, 2.0, 3.0, 4.0]))
+def test_nothing_can_change_while_running():
+    h = Harness(AnalogOutsGeneric, BASE)
+    for prop, value in (("input_sizes", [1, 3]), ("output_positions", [1, 0, 1, 0, 1, 1])):
+        with pytest.raises(PropertyTypeError, match=f"{prop} cannot change while uut runs"):
+            h.comp.property(prop).set(value)
+    assert h.comp.input_sizes == [2, 2]
+    h.feed("in1", np.array([1.0, 2.0]))
     h.step()
     np.testing.assert_array_equal(values(h, 1), [1.0, 2.0, 0.0])
-    np.testing.assert_array_equal(values(h, 2), [0.0, 3.0, 4.0])
-    h.comp.input_sizes = [1]
-    h.feed("in1", np.array([7.0]))
-    h.step()
-    np.testing.assert_array_equal(values(h, 1), [7.0, 7.0, 0.0])
-    np.testing.assert_array_equal(values(h, 2), [0.0, 7.0, 7.0])
-    h.comp.input_sizes = [3]
-    h.feed("in1", np.array([1.0, 2.0, 3.0]))
-    h.step()
-    assert h.comp.state == State.Exception
