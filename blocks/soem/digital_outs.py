@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 from deployer.core import NewData, Output, Property, TaskContext, component
-
 from deployer.core.msgs import DigitalMsg
 
 MAX_BITS = 8
@@ -19,10 +18,13 @@ class DigitalOuts(TaskContext):
     false). Nothing is written during the first second after start (engine clock);
     from then on every update writes the message. Event-driven, it wakes itself up at
     the end of that second, so inputs written once during it still reach the slave.
-    Stop writes nothing: the slave keeps its lines.
+    Stop writes nothing: the slave keeps its lines. ``number_of_bits`` makes the inputs,
+    so it cannot change while running. The inputs are booleans (RTT checks the type), so
+    there is no bad data to handle: every sample is a line's value.
     """
 
-    number_of_bits = Property("int", 2, "number of lines, inputs in1..inN (1..8)")
+    number_of_bits = Property("int", 2, "number of lines, inputs in1..inN (1..8)", min=1, max=MAX_BITS,
+                              structural=True)
 
     digital_out = Output("DigitalMsg", doc="the latched lines")
 
@@ -34,8 +36,6 @@ class DigitalOuts(TaskContext):
 
     def configure_hook(self) -> bool:
         n = self.number_of_bits
-        self.require(1 <= n <= MAX_BITS,
-                     f"{self.name}: property number_of_bits must be 1..{MAX_BITS}, got {n}")
         for i in range(1, MAX_BITS + 1):
             self.remove_port(f"in{i}")
         self._inputs = [self.add_input(f"in{i}", "bool", event=True, doc=f"line {i}")

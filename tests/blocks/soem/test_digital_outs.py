@@ -2,6 +2,7 @@
 import pytest
 
 from blocks.soem.digital_outs import DigitalOuts
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import DigitalMsg
 from harness import Harness
 
@@ -28,7 +29,14 @@ def test_number_of_bits_outside_1_to_8_is_refused(n):
     h = Harness(DigitalOuts, {"number_of_bits": n}, name="Brakes")
     assert not h.configured
     assert "Brakes" in h.comp.last_error and "number_of_bits" in h.comp.last_error
-    assert str(n) in h.comp.last_error
+    assert f"= {n} must be at {'least 1' if n < 1 else 'most 8'}" in h.comp.last_error
+
+
+def test_number_of_bits_cannot_change_while_running():
+    h = Harness(DigitalOuts, {"number_of_bits": 2})
+    with pytest.raises(PropertyTypeError, match="number_of_bits cannot change while uut runs"):
+        h.comp.property("number_of_bits").set(3)
+    assert h.comp.number_of_bits == 2 and "in3" not in h.comp.ports
 
 
 def test_nothing_is_written_during_the_first_second_then_the_latched_bits():
