@@ -13,6 +13,7 @@ from deployer.core.types import all_finite
 
 MAX_ENCODERS = 10
 
+
 def _encoder_count(comp: TaskContext, enc2si: np.ndarray) -> str | None:
     n = len(enc2si)
     if 1 <= n <= MAX_ENCODERS:
@@ -59,7 +60,7 @@ class ReadEncoders(TaskContext):
     over the whole gap. A counter value outside ``0..encoderbits-1`` is taken modulo the
     range. ``in_init`` follows the library's size rule (missing elements read as 0, extra
     ones are ignored: deployer/core/samples.py); a command with a NaN or inf is ignored
-    (the positions keep their calibration). Each is reported once per configure.
+    (the positions keep their calibration). Each is reported once.
     """
 
     encoderbits = Property("int", 65536, "counter range: the raw value wraps at this count "

@@ -6,7 +6,7 @@ from deployer.core import Output, Property, TaskContext, component
 
 @component("SOURCES::ConstantBool")
 class ConstantBool(TaskContext):
-    """Write the boolean ``value`` every period (a write of another type is refused)."""
+    """Write the boolean ``value`` every period."""
 
     value = Property("bool", False, "the constant")
 
