@@ -105,9 +105,7 @@ class ReadEncoders(TaskContext):
         return True
 
     def start_hook(self) -> bool:
-        self.require(len(self.enc2SI) == self.n_encoders,
-                     f"{self.name}: property enc2SI has {len(self.enc2SI)} entries since configure "
-                     f"made {self.n_encoders} encoder inputs: configure again")
+        # enc2SI is structural: one changed since configure is refused by the core
         for port in self._enc_ports:
             self.require(port.connected(), f"{self.name}: input {port.name} is not connected "
                          f"(enc2SI has {self.n_encoders} entries, so enc1_in..enc{self.n_encoders}_in "

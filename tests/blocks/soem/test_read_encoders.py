@@ -306,7 +306,8 @@ def test_start_refuses_an_enc2SI_resized_since_configure():
     h = make(enc2si=(1.0, 1.0), start=False)
     h.comp.property("enc2SI").set([1.0, 1.0, 1.0])    # allowed while stopped ...
     assert not h.comp.start()                         # ... but the ports are those of configure
-    assert "enc2SI has 3 entries since configure made 2 encoder inputs: configure again" in h.comp.last_error
+    assert "enc2SI changed since configure" in h.comp.last_error and "configure again" in h.comp.last_error
+    assert h.comp.configure() and h.comp.start() is False        # now 3 inputs, one not connected
 
 
 def test_a_counter_value_beyond_2_53_goes_through_a_float_as_any_other():
