@@ -20,4 +20,6 @@ from hypothesis import settings  # noqa: E402
 # not that a new example was drawn); locally hypothesis explores.
 settings.register_profile("ci", derandomize=True, print_blob=True)
 settings.register_profile("explore")
+# ten times each property's examples (tests/budget.py scales max_examples by the profile)
+settings.register_profile("thorough", print_blob=True)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci" if os.environ.get("CI") else "explore"))

@@ -6,6 +6,7 @@ import os
 
 import pytest
 from hypothesis import given, settings, strategies as st
+from budget import examples
 
 from deployer import Session
 from deployer.core.errors import DeployerError
@@ -31,7 +32,7 @@ def test_ordinary_names_are_accepted(name):
 CANARY = "names_ran_code.txt"
 
 
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @given(st.text(min_size=0, max_size=40))
 def test_any_name_is_refused_or_runs_as_data(tmp_path_factory, name):
     folder = tmp_path_factory.mktemp("names")

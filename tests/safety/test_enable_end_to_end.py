@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings, strategies as st
+from budget import examples
 
 from sergio.testing import Scenario
 from sergio.testing.strategies import (SERGIO_BASE_FAULTS, dashboard_sequences, emergency_sequences,
@@ -52,7 +53,7 @@ def check_brakes_hold_when_disabled(rec, safety: str = "Safety") -> None:
     assert bad.size == 0, f"brakes released at t = {rec.t[bad[:5] + 2]} s with {safety}.enable false"
 
 
-@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(3), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(faults=fault_schedules(KINDS, horizon=(0.05, 0.6), max_faults=3, max_duration=0.3),
        presses=emergency_sequences(horizon=(0.05, 0.6), max_presses=2, max_hold=0.2),
        commands=dashboard_sequences(parts=(1,), horizon=(0.05, 0.7), max_length=5),
@@ -86,7 +87,7 @@ def test_a_trip_during_lost_frames_reaches_the_boards_with_the_first_frame_that_
     check_enable_reaches_the_boards(rec)
 
 
-@settings(max_examples=2, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(2), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(faults=fault_schedules({"encoder_jump": ["legs", "trunk"], "motor_disconnected": ["legs", "trunk"],
                                "frame_loss": ["bus"], "emergency_pressed": ["ebutton1", "ebutton2"],
                                "encoder_freeze": ["legs", "trunk"]},

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 from hypothesis import HealthCheck, given, settings
+from budget import examples
 
 from sergio.testing import FaultSpec, Scenario
 from sergio.testing.campaign import deviation
@@ -32,7 +33,7 @@ def test_bursts_of_one_two_and_three_frames_do_not_trip_and_barely_move_the_erro
         assert np.all(de < 0.05 * LIMITS), (f.describe(), de)
 
 
-@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(max_examples=examples(3), deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
 @given(frame_loss_schedules(max_frames=3, max_bursts=4, start=0.1, min_gap=5, max_gap=150))
 def test_any_schedule_of_short_bursts_does_not_trip(base_sets, bursts):
     end = bursts[-1].start + bursts[-1].duration + 0.02

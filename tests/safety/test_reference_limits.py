@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
+from budget import examples
 
 from blocks.ros.read_twist_msg import ReadTwistMsg
 from blocks.sources.reference_generator import ReferenceGenerator
@@ -28,7 +29,7 @@ def finite(msg) -> bool:
     return all(math.isfinite(v) for v in (msg.linear.x, msg.linear.y, msg.angular.z))
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(stream=twist_streams(max_vel=VMAX, duration=4.0, period=DT, max_gap=1.0),
        start_vel=st.sampled_from([0.7, 10.0]))
 def test_read_twist_msg_stays_in_its_limits_and_stops_in_every_silence(stream, start_vel):
@@ -66,7 +67,7 @@ GEN = {"vector_size": 2, "number_of_inports": 1, "inport_sizes": [2], "Interpola
        "maxVelocity": [0.24, 0.12], "maxAcceleration": [2.4, 0.6]}
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=examples(10), deadline=None)
 @given(goals=st.lists(st.tuples(st.integers(0, 400), signal_vectors(2, bound=1.0, wild_weight=0.2)),
                       min_size=1, max_size=8))
 def test_reference_generator_stays_in_its_limits_and_comes_to_rest_after_the_last_goal(goals):

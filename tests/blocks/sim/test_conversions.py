@@ -7,12 +7,13 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from blocks.sim.conversions import (adc_volts, adc_volts_array, calliper_reading, command_bits,
                                     encoder_count, thermistor_temperature, thermistor_volts,
                                     wrap_counter)
 
-FAST = settings(max_examples=60, deadline=None)
+FAST = settings(max_examples=examples(60), deadline=None)
 
 
 @pytest.mark.parametrize("value, clamp, bits", [

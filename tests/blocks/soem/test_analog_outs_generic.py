@@ -4,6 +4,7 @@ import logging
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
+from budget import examples
 
 from blocks.soem.analog_outs_generic import AnalogOutsGeneric
 from deployer.core import State
@@ -49,7 +50,7 @@ def test_an_input_without_new_data_keeps_its_last_values():
     np.testing.assert_array_equal(values(h, 2), [0.0, 3.0, 4.0])
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.data())
 def test_routing_matches_an_independent_scatter(data):
     n_in = data.draw(st.integers(1, 3))

@@ -4,6 +4,7 @@ import logging
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
+from budget import examples
 
 from blocks.soem.read_encoders import ReadEncoders
 from deployer.core import DeployerError, State
@@ -101,7 +102,7 @@ def test_a_jump_of_exactly_half_the_range_is_not_a_turn():
 steps = st.lists(st.integers(-(HALF - 1), HALF - 1), min_size=1, max_size=60)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(start=st.tuples(st.integers(0, RANGE - 1), st.integers(0, RANGE - 1)),
        walk1=steps, walk2=steps)
 def test_turns_are_counted_at_any_speed_below_half_a_range_per_sample(start, walk1, walk2):

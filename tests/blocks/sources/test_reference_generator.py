@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
+from budget import examples
 
 from deployer.testing import Harness
 
@@ -30,7 +31,7 @@ joint = st.tuples(
 )
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(dt=st.sampled_from([0.001, 0.0005, 0.01]),
        joints=st.lists(joint, min_size=1, max_size=3),
        moves=st.lists(st.tuples(st.lists(st.floats(-5.0, 5.0), min_size=3, max_size=3), st.booleans()),
@@ -70,7 +71,7 @@ def test_profile_never_exceeds_limits_and_reaches_every_clamped_goal(dt, joints,
             np.testing.assert_array_equal(v, 0.0)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(amax=st.floats(0.05, 20.0), m=st.floats(1.0, 80.0), d=st.floats(0.0, 6.0), sign=st.sampled_from([-1, 1]))
 def test_a_single_move_is_an_accelerate_coast_decelerate_trapezoid(amax, m, d, sign):
     dt = 0.001

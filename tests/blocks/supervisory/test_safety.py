@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 from hypothesis import event, given, settings, strategies as st
+from budget import examples
 
 from blocks.supervisory.safety import Safety
 from deployer.core import Activity, ConnPolicy, Engine, Input, Output, State, TaskContext, connect
@@ -339,7 +340,7 @@ segment = st.tuples(
 )
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=examples(80), deadline=None)
 @given(st.lists(segment, min_size=1, max_size=25),
        st.lists(st.sampled_from([[0.5, 0.5], [1.5, 0.0], [0.0, 0.9]]), max_size=4))
 def test_random_streams_trip_exactly_when_the_rules_say(segments, prefix):

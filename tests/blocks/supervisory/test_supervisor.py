@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import event, settings, strategies as st
 from hypothesis.stateful import RuleBasedStateMachine, initialize, invariant, precondition, rule
+from budget import examples
 
 from blocks.supervisory.safety import Safety
 from blocks.supervisory.supervisor import (CMD_HOMING, CMD_RESET, CMD_RESTART, CMD_START, CMD_STOP,
@@ -634,7 +635,7 @@ class SupervisorMachine(RuleBasedStateMachine):
         assert self.r.bus() == ("down" if down else "running")
 
 
-SupervisorMachine.TestCase.settings = settings(max_examples=50, stateful_step_count=40, deadline=None)
+SupervisorMachine.TestCase.settings = settings(max_examples=examples(50), stateful_step_count=40, deadline=None)
 TestSupervisorMachine = SupervisorMachine.TestCase
 
 

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from deployer.core import (Activity, ConnPolicy, Engine, Input, NewData, NoData, OldData, Output, TaskContext,
                            connect)
@@ -219,7 +220,7 @@ def _random_run(fused, periods, links):
     return [node.log for node in nodes]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 @given(graphs())
 def test_any_graph_runs_the_same_with_and_without_specialised_hooks(graph):
     assert _random_run(True, *graph) == _random_run(False, *graph)

@@ -4,6 +4,7 @@ import pytest
 import scipy.signal
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from sergio.models.base import WHEELS, MecanumBase, kinematic_matrix, torque_matrix
 
@@ -40,7 +41,7 @@ def test_kinematic_matrix_is_thesis_eq_2_2_and_the_clue_holds():
     assert T_TAU == pytest.approx(np.linalg.pinv(T.T))
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=examples(30), deadline=None)
 @given(st.lists(st.floats(-2.0, 2.0), min_size=3, max_size=3))
 def test_pseudo_inverse_round_trip(v):
     v = np.array(v)

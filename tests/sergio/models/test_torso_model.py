@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from sergio.models import torso_geometry as geo
 from sergio.models.torso import Torso
@@ -61,7 +62,7 @@ def run(torso: Torso, seconds: float, torques=None, dt: float = 1e-3) -> None:
 
 
 # ------------------------------------------------------------------ geometry
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.floats(0.251, 0.397), st.floats(0.357, 0.459))
 def test_geometry_round_trip_and_derivatives(l1, l2):
     q0, q2 = geo.ankle(l1), geo.hip(l2)

@@ -5,6 +5,7 @@ import math
 
 import numpy as np
 from hypothesis import given, settings, strategies as st
+from budget import examples
 
 from sergio.testing.strategies import (DASHBOARD_CODES, SERGIO_BASE_FAULTS, SERGIO_FAULTS, WILD_VALUES,
                                        dashboard_sequences, emergency_sequences, fault_schedules,
@@ -12,7 +13,7 @@ from sergio.testing.strategies import (DASHBOARD_CODES, SERGIO_BASE_FAULTS, SERG
                                        signal_streams, signal_values, signal_vectors, twist_streams)
 from deployer.core.msgs import JointState, Twist
 
-FAST = settings(max_examples=30, deadline=None)
+FAST = settings(max_examples=examples(30), deadline=None)
 
 
 @FAST
@@ -31,7 +32,7 @@ def test_signal_vectors_can_be_tame(v):
 def test_wild_values_appear_at_about_the_asked_share():
     seen = []
 
-    @settings(max_examples=200, deadline=None, database=None, derandomize=True)
+    @settings(max_examples=examples(200), deadline=None, database=None, derandomize=True)
     @given(x=signal_values(bound=1.0, wild_weight=0.3))
     def draw(x):
         seen.append(x)
@@ -59,7 +60,7 @@ def test_twist_streams_are_sorted_twists_inside_the_window(stream):
 def test_twist_streams_can_hold_gaps_bursts_out_of_range_and_nan():
     found = {"gap": False, "burst": False, "far": False, "nan": False}
 
-    @settings(max_examples=40, deadline=None, database=None, derandomize=True)
+    @settings(max_examples=examples(40), deadline=None, database=None, derandomize=True)
     @given(stream=twist_streams(max_vel=(1.0, 1.0, 1.0), duration=2.0, period=0.01, max_gap=1.0))
     def draw(stream):
         times = np.array([t for t, _ in stream])
