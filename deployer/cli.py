@@ -278,10 +278,15 @@ def _main(args: argparse.Namespace) -> int:
         return _fail(session, args, 1 if session.ran else 2)
     except KeyboardInterrupt as exc:
         interrupted = exc
-        print("terminated (SIGTERM)" if isinstance(exc, _Terminated) else "interrupted", file=sys.stderr)
-    session.close()
+    try:
+        session.close()
+    except DeployerError as exc:   # the record's last rows could not be written
+        print(f"deployer: {exc}", file=sys.stderr)
+        return 1
     report(session, args)
+    interrupted = interrupted or session.engine.interrupted
     if interrupted is not None:
+        print("terminated (SIGTERM)" if isinstance(interrupted, _Terminated) else "interrupted", file=sys.stderr)
         return 143 if isinstance(interrupted, _Terminated) else 130
     if session.failures:
         print(f"deployer: {len(session.failures)} scheduled statement(s) failed:", file=sys.stderr)

@@ -3,6 +3,7 @@ from __future__ import annotations
 
 import importlib
 import logging
+import math
 import os
 import sys
 from collections.abc import Callable
@@ -19,6 +20,9 @@ from .core.registry import component_type, component_types
 from .services import ROS_TRANSPORT, SERVICES
 
 log = logging.getLogger("deployer")
+
+#: The shortest period an activity may have (1 us): the engine ticks at the gcd of all periods.
+MIN_PERIOD = 1e-6
 
 
 def check_name(name: Any) -> None:
@@ -152,8 +156,10 @@ class Deployer(TaskContext):
 
     def set_activity(self, name: str, period: float, priority: int = 0, scheduler: int = 0) -> bool:
         """Give a component a periodic (period > 0) or event-driven (period 0) activity."""
-        if period < 0:
-            raise DeployerError(f"setActivity({name}): period must be >= 0, got {period}")
+        if not isinstance(period, (int, float)) or isinstance(period, bool) or not math.isfinite(period) \
+                or period < 0 or 0 < period < MIN_PERIOD:
+            raise DeployerError(f"setActivity({name}): the period must be 0 (event-driven) or a finite "
+                                f"number of seconds of at least {MIN_PERIOD:g}, got {period!r}")
         self.engine_.set_activity(self.get_component(name), Activity(float(period), int(priority), int(scheduler)))
         return True
 

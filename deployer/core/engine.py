@@ -52,6 +52,8 @@ class Engine:
         self.topics = TopicBus()
         self.exceptions: list[tuple[float, str, str]] = []
         self.finish_reason = ""
+        #: The KeyboardInterrupt (or SIGTERM) that ended a run, if one did.
+        self.interrupted: KeyboardInterrupt | None = None
         self.tick_hooks: list[Callable[[float], None]] = []
         self.exit_hooks: list[Callable[[], None]] = []
         self._scheduled: list[_Scheduled] = []
@@ -302,8 +304,9 @@ class Engine:
                     expected = self.expected_end
                     progress.update(self.now(), end if end is not None or expected is None
                                     else expected)
-        except KeyboardInterrupt:
-            self.finish_reason = "interrupted"
+        except KeyboardInterrupt as exc:    # Ctrl-C, or SIGTERM as the deployer command raises it
+            self.interrupted = exc
+            self.finish_reason = "terminated (SIGTERM)" if type(exc).__name__ == "_Terminated" else "interrupted"
         finally:
             if progress is not None:
                 progress.close()

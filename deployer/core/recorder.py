@@ -15,6 +15,7 @@ import atexit
 import csv
 import logging
 import math
+import time
 import weakref
 from dataclasses import fields, is_dataclass
 from pathlib import Path
@@ -22,10 +23,15 @@ from typing import IO, Any
 
 import numpy as np
 
+from .errors import DeployerError
 from .ports import InputPort, Port
 from .types import flatten, lookup_type
 
 _HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
+#: Rows reach the OS at least this often (wall seconds): a process killed outright
+#: (SIGKILL, a power cut of the PC) loses at most this much of its record. Rows are
+#: pushed whole, so the file ends with a complete row.
+PUSH_PERIOD = 0.1
 
 log = logging.getLogger("deployer")
 
@@ -42,6 +48,10 @@ def flush_all() -> None:
             log.push()
         except Exception:  # a full disk must not turn an error report into a crash
             pass
+
+
+class RecordError(DeployerError):
+    """A record could not be written (a full disk): the run stops, the message says where."""
 
 
 class _FlushOnError(logging.Filter):
@@ -73,6 +83,7 @@ class CsvLog:
         self.columns: list[str] | None = None
         self._held: list[tuple[float, dict[str, float]]] = []
         self.rows = 0
+        self._pushed = time.monotonic()
         _OPEN.add(self)
         _hook()
 
@@ -102,8 +113,25 @@ class CsvLog:
         if self._file is not None:
             # every field is a float's repr, which csv never quotes: one join writes the
             # bytes csv.writer would (its line ends in \r\n)
-            self._file.write(",".join([repr(t), *map(repr, map(float, numbers))]) + "\r\n")
+            self._guarded(self._file.write, ",".join([repr(t), *map(repr, map(float, numbers))]) + "\r\n")
             self.rows += 1
+            now = time.monotonic()
+            if now - self._pushed >= PUSH_PERIOD:
+                self._pushed = now
+                self._guarded(self._file.flush)
+
+    def _guarded(self, fn: Any, *args: Any) -> None:
+        try:
+            fn(*args)
+        except OSError as exc:   # a full disk, a vanished mount: stop the record, say why
+            f, self._file = self._file, None
+            _OPEN.discard(self)
+            try:
+                f.close()
+            except OSError:
+                pass        # its buffer cannot be written either
+            raise RecordError(f"writing the record {self.path} failed: {exc.strerror or exc} "
+                              f"after {self.rows} rows") from None
 
     def _fix_header(self) -> None:
         cols: dict[str, None] = {}
@@ -125,7 +153,7 @@ class CsvLog:
             return
         if self.columns is None and self._held:
             self._fix_header()
-        self._file.flush()
+        self._guarded(self._file.flush)
 
     @property
     def closed(self) -> bool:
