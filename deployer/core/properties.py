@@ -160,7 +160,7 @@ def _numbers(type_name: str, value: Any) -> list[tuple[int | None, float]]:
 
 def joined(what: str, problem: str) -> str:
     """``what`` and a ``Property.problem``: ``property G.gain[1] = nan is not ...``."""
-    return what + ("" if problem.startswith("[") else " ") + problem
+    return what + ("" if problem.startswith(("[", " ")) else " ") + problem
 
 
 def _entries(k: int) -> str:
