@@ -1,76 +1,81 @@
-"""Property checks and run-time input checks shared by the filter components.
+"""What the filter components share about their properties and their bad samples.
 
-Every refusal names the component, the property and the offending value; every run-time
-complaint is logged once per start (a 1 kHz loop must not flood the log).
+The validity of a property is declared on it (``Property(..., check=...)``) and checked
+by the core: before configure for the design properties (``structural``), before start,
+and on every write while the component runs. This module holds the rules the
+declarations name (a frequency at most Nyquist at ``sampling_time``), the warnings a
+valid but unusual design earns at configure, and the report of a non-finite sample.
+Every message names the component, the property (or port) and the offending value.
 """
 from __future__ import annotations
 
 import logging
+import math
 from typing import Any
 
 import numpy as np
 
-from deployer.core import TaskContext
-from deployer.core.types import all_finite
+from deployer.core import Property, TaskContext
 
-from .discretise import Discrete, above_nyquist, nyquist
+from .discretise import Discrete, above_nyquist, at_nyquist, nyquist
 
 log = logging.getLogger("deployer")
 
 
-def _value(comp: TaskContext, prop: str) -> Any:
-    return comp.property(prop).get()
+def _sampling_time(comp: Any) -> float | None:
+    """The component's ``sampling_time`` if it is valid; else None (its own rule says so)."""
+    ts = comp.sampling_time
+    return ts if math.isfinite(ts) and ts > 0 else None
 
 
-def vector_size(comp: TaskContext, prop: str = "vector_size") -> int:
-    """The component's vector size, which must be at least 1."""
-    n = _value(comp, prop)
-    comp.require(n >= 1, f"{comp.name}: property {prop} = {n} must be at least 1")
-    return int(n)
+def at_most_nyquist(comp: Any, f: np.ndarray) -> str | None:
+    """Rule: every frequency [Hz] at most Nyquist at the component's ``sampling_time``.
 
-
-def sampling_time(comp: TaskContext, prop: str = "sampling_time") -> float:
-    """The component's sampling time [s], which must be positive and finite."""
-    ts = _value(comp, prop)
-    comp.require(bool(np.isfinite(ts)) and ts > 0,
-                 f"{comp.name}: property {prop} = {ts:g} s must be a positive sampling time")
-    return float(ts)
-
-
-def sized(comp: TaskContext, prop: str, n: int, what: str = "vector_size") -> np.ndarray:
-    """The array property ``prop``, which must have ``n`` finite entries."""
-    v = np.asarray(_value(comp, prop), dtype=float)
-    comp.require(v.size == n, f"{comp.name}: property {prop} has {entries(v.size)} "
-                              f"({_show(v)}), {what} is {n}")
-    for i, x in enumerate(v):
-        comp.require(bool(np.isfinite(x)), f"{comp.name}: property {prop}[{i}] = {x:g} "
-                                           "is not a finite number")
-    return v.copy()
-
-
-def frequencies(comp: TaskContext, prop: str, n: int, ts: float) -> np.ndarray:
-    """The frequency property ``prop`` [Hz]: ``n`` entries, each > 0 and at most Nyquist."""
-    f = sized(comp, prop, n)
-    high = above_nyquist(f, ts)
-    for i, v in enumerate(f):
-        comp.require(v > 0, f"{comp.name}: property {prop}[{i}] = {v:g} Hz must be positive")
-        comp.require(not high[i], f"{comp.name}: property {prop}[{i}] = {v:g} Hz is above "
-                                  f"Nyquist ({nyquist(ts):g} Hz at sampling_time {ts:g} s)")
-    return f
-
-
-def dampings(comp: TaskContext, prop: str, n: int, pole: bool = False) -> np.ndarray:
-    """The relative damping property ``prop`` [-]: ``n`` entries, each >= 0.
-
-    A zero pole damping is accepted (with a warning): the filter rings undamped at its pole.
+    Exactly at Nyquist is accepted: the element becomes a pass-through, which configure
+    reports (``warn_passthrough``).
     """
-    d = sized(comp, prop, n)
-    for i, v in enumerate(d):
-        comp.require(v >= 0, f"{comp.name}: property {prop}[{i}] = {v:g} must not be negative")
-        if pole and v == 0:
-            log.warning("%s: property %s[%d] = 0: the filter is undamped and will ring at its pole",
-                        comp.name, prop, i)
-    return d
+    ts = _sampling_time(comp)
+    if ts is None:
+        return None
+    high = np.flatnonzero(above_nyquist(f, ts))
+    if high.size == 0:
+        return None
+    i = int(high[0])
+    return f"[{i}] = {f[i]:g} Hz is above Nyquist ({nyquist(ts):g} Hz at sampling_time {ts:g} s)"
+
+
+def below_nyquist(comp: Any, f: np.ndarray) -> str | None:
+    """Rule: every frequency [Hz] strictly below Nyquist (a controller may not become a
+    pass-through: a PID's derivative pole)."""
+    problem = at_most_nyquist(comp, f)
+    ts = _sampling_time(comp)
+    if problem or ts is None:
+        return problem
+    at = np.flatnonzero(at_nyquist(f, ts))
+    if at.size == 0:
+        return None
+    i = int(at[0])
+    return (f"[{i}] = {f[i]:g} Hz is at Nyquist ({nyquist(ts):g} Hz at sampling_time {ts:g} s): "
+            "a PID needs it below Nyquist")
+
+
+def frequencies(doc: str, check: Any = at_most_nyquist) -> Property:
+    """A design property of ``vector_size`` frequencies [Hz], each > 0 and (``check``) at
+    most Nyquist; structural: configure designs the filters from it."""
+    return Property("array", [], doc, unit="Hz", size="vector_size", positive=True, check=check,
+                    structural=True)
+
+
+def dampings(doc: str) -> Property:
+    """A design property of ``vector_size`` relative dampings [-], each >= 0; structural."""
+    return Property("array", [], doc, unit="-", size="vector_size", min=0.0, structural=True)
+
+
+def warn_undamped(comp: TaskContext, prop: str, d: np.ndarray) -> None:
+    """Say which elements have a zero pole damping: valid, but they ring at their pole."""
+    for i in np.flatnonzero(np.asarray(d) == 0):
+        log.warning("%s: property %s[%d] = 0: the filter is undamped and will ring at its pole",
+                    comp.name, prop, i)
 
 
 def warn_passthrough(comp: TaskContext, disc: Discrete, props: dict[str, np.ndarray], ts: float,
@@ -83,40 +88,22 @@ def warn_passthrough(comp: TaskContext, disc: Discrete, props: dict[str, np.ndar
                     nyquist(ts), ts, what, i)
 
 
+def report_nonfinite(comp: TaskContext, port: str, xs: list[float], consequence: str) -> None:
+    """Report, once per start, the first non-finite entry of the sample ``xs`` of ``port``
+    and what the component does with it."""
+    for i, v in enumerate(xs):
+        if not math.isfinite(v):
+            comp.report_once(f"{port}:nan", f"input {port}[{i}] = {v}: not a finite number; "
+                             f"{consequence}")
+            return
+
+
 def entries(k: int) -> str:
     """``1 entry``, ``3 entries``."""
     return f"{k} entr{'y' if k == 1 else 'ies'}"
 
 
-def _show(v: np.ndarray) -> str:
-    return "[" + ", ".join(f"{x:g}" for x in v[:6]) + (", ..." if v.size > 6 else "") + "]"
-
-
-class InputGuard:
-    """Turns run-time samples into vectors of the right size, complaining once per start
-    (``TaskContext.report_once``)."""
-
-    def __init__(self, comp: TaskContext) -> None:
-        self.comp = comp
-
-    def vector(self, port: str, sample: Any, n: int) -> np.ndarray | None:
-        """``sample`` as a float vector of ``n`` entries (possibly NaN), or None if unusable."""
-        try:
-            x = np.asarray(sample, dtype=float)
-        except (TypeError, ValueError):
-            self.comp.report_once(f"{port}:type", f"input {port} received {type(sample).__name__}, "
-                                                  f"not a vector of {n} doubles")
-            return None
-        if x.ndim != 1 or x.size != n:
-            self.comp.report_once(f"{port}:size",
-                                  f"input {port} received {x.size} values, expected {n}")
-            return None
-        return x
-
-    def finite(self, port: str, x: np.ndarray) -> np.ndarray:
-        """The mask of finite entries of ``x``; report the non-finite ones."""
-        ok = np.isfinite(x)
-        if not all_finite(x):
-            i = int(np.flatnonzero(~ok)[0])
-            self.comp.report_once(f"{port}:nan", f"input {port}[{i}] = {x[i]}: not a finite number")
-        return ok
+def show(v: Any) -> str:
+    """A short rendering of a vector for a message: ``[1, 2.5, ...]``."""
+    items = np.asarray(v, dtype=float).tolist()
+    return "[" + ", ".join(f"{x:g}" for x in items[:6]) + (", ..." if len(items) > 6 else "") + "]"

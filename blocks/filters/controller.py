@@ -4,15 +4,16 @@ from __future__ import annotations
 import difflib
 import logging
 import math
+from typing import Any
 
 import numpy as np
 
 from deployer.core import (Input, InputPort, NewData, NoData, Output, Property, TaskContext,
                            component)
+from deployer.core.samples import conform
 
 from . import checks
-from .discretise import (Prototype, Tdf2Bank, lead_lag, low_pass_2, skewed_notch, tustin,
-                         weak_integrator)
+from .discretise import Prototype, Tdf2Bank, lead_lag, low_pass_2, skewed_notch, tustin, weak_integrator
 
 log = logging.getLogger("deployer")
 
@@ -28,6 +29,38 @@ STAGES: dict[str, tuple[tuple[str, str], ...]] = {
 }
 _DESIGNS = {"WeakIntegrator": weak_integrator, "LeadLag": lead_lag, "Notch": skewed_notch,
             "LowPass": low_pass_2}
+#: What the controller does with an element whose error is not finite (in its report).
+_BAD_ERROR = "that element's effort is NaN and its filters keep their state"
+
+
+def _known_stages(comp: Any, names: list[str]) -> str | None:
+    """Rule of ``controllers``: every name one of STAGES (a close match suggested)."""
+    for i, name in enumerate(names):
+        if name not in STAGES:
+            close = difflib.get_close_matches(name, list(STAGES), n=1)
+            hint = f" (did you mean {close[0]}?)" if close else ""
+            return f"[{i}] = {name!r} is not one of {', '.join(STAGES)}{hint}"
+    return None
+
+
+def _sum_is_vector_size(comp: Any, sizes: list[int]) -> str | None:
+    """Rule of ``refinport_sizes``: the reference ports together carry vector_size elements."""
+    return None if sum(sizes) == comp.vector_size else \
+        f"= {sizes} must sum to vector_size = {comp.vector_size}"
+
+
+def _stage_parameter(stage: str, kind: str, doc: str) -> Property:
+    """A parameter of one filter of the chain: ``vector_size`` frequencies (each > 0, at
+    most Nyquist) or dampings (>= 0), checked only when ``controllers`` names the stage
+    (the others are not used, and scripts leave them empty). Structural: configure
+    designs the filters from it."""
+    rule = checks.frequencies(doc) if kind == "f" else checks.dampings(doc)
+
+    def check(comp: Any, value: np.ndarray) -> str | None:
+        return rule.problem(comp, value) if stage in comp.controllers else None
+
+    # finite=False: finiteness is part of ``rule``, which applies to a chosen stage only
+    return Property("array", [], doc, unit=rule.unit, finite=False, check=check, structural=True)
 
 
 class _Stage:
@@ -49,99 +82,90 @@ class Controller(TaskContext):
     zeros and resets them, so a restart begins from zero state. ``pos_in`` is whatever the
     loop measures: on SERGIO's base the robot-space velocities (a velocity loop), on the
     torso the lead-screw lengths.
+
+    Configure refuses what the rules of the structural properties refuse (an unknown
+    filter name, reference sizes that do not sum to ``vector_size``, a chosen filter's
+    parameters of the wrong size, a frequency above Nyquist ...); start refuses ``gains``
+    of the wrong size. ``gains`` may be changed while running; the rest shapes the
+    filters at configure.
+
+    Bad data: every input follows the library's rule for sizes (missing elements read as
+    0, extra ones are ignored, reported once); a reference or feedforward port that has
+    delivered nothing reads as zeros. An element whose error is NaN or inf (a bad
+    measurement or reference) shows NaN in ``jointErrors`` and, while enabled, writes a
+    NaN effort on ``out`` (an invalid value: the safety downstream trips) while its
+    filters keep their state; a NaN feedforward makes that element's effort NaN.
     """
 
-    vector_size = Property("int", 1, "number of controlled elements", unit="-")
-    sampling_time = Property("double", 0.001, "sampling time the filters are designed for", unit="s")
-    number_of_refports = Property("int", 1, "number of reference inputs ref_in1.. (1 to 3)", unit="-")
-    refinport_sizes = Property("ints", [], "size of each reference input; they sum to "
-                               "vector_size", unit="-")
+    vector_size = Property("int", 1, "number of controlled elements", unit="-", min=1, structural=True)
+    sampling_time = Property("double", 0.001, "sampling time the filters are designed for", unit="s",
+                             positive=True, structural=True)
+    number_of_refports = Property("int", 1, "number of reference inputs ref_in1.. (1 to 3)", unit="-",
+                                  min=1, max=3, structural=True)
+    refinport_sizes = Property("ints", [], "size of each reference input; they sum to vector_size",
+                               unit="-", size="number_of_refports", min=1, check=_sum_is_vector_size,
+                               structural=True)
     number_of_ffwports = Property("int", 0, "number of feedforward inputs ffw_in1.. (0 to 3)",
-                                  unit="-")
+                                  unit="-", min=0, max=3, structural=True)
     controllers = Property("strings", [], "filters to apply, from WeakIntegrator, LeadLag, "
-                           "Notch, LowPass (always applied in that order)")
-    gains = Property("array", [], "gain per element, applied first", unit="out/in")
-    zero_freq_WeakIntegrator = Property("array", [], "weak integrator zero per element", unit="Hz")
-    zero_freq_LeadLag = Property("array", [], "lead-lag zero per element", unit="Hz")
-    pole_freq_LeadLag = Property("array", [], "lead-lag pole per element", unit="Hz")
-    zero_freq_Notch = Property("array", [], "notch zero frequency per element", unit="Hz")
-    zero_damp_Notch = Property("array", [], "notch zero damping per element", unit="-")
-    pole_freq_Notch = Property("array", [], "notch pole frequency per element", unit="Hz")
-    pole_damp_Notch = Property("array", [], "notch pole damping per element", unit="-")
-    pole_freq_LowPass = Property("array", [], "second-order low-pass pole per element", unit="Hz")
-    pole_damp_LowPass = Property("array", [], "second-order low-pass damping per element", unit="-")
+                           "Notch, LowPass (always applied in that order)", check=_known_stages,
+                           structural=True)
+    gains = Property("array", [], "gain per element, applied first", unit="out/in", size="vector_size")
+    zero_freq_WeakIntegrator = _stage_parameter("WeakIntegrator", "f", "weak integrator zero per element")
+    zero_freq_LeadLag = _stage_parameter("LeadLag", "f", "lead-lag zero per element")
+    pole_freq_LeadLag = _stage_parameter("LeadLag", "f", "lead-lag pole per element")
+    zero_freq_Notch = _stage_parameter("Notch", "f", "notch zero frequency per element")
+    zero_damp_Notch = _stage_parameter("Notch", "d", "notch zero damping per element")
+    pole_freq_Notch = _stage_parameter("Notch", "f", "notch pole frequency per element")
+    pole_damp_Notch = _stage_parameter("Notch", "d", "notch pole damping per element")
+    pole_freq_LowPass = _stage_parameter("LowPass", "f", "second-order low-pass pole per element")
+    pole_damp_LowPass = _stage_parameter("LowPass", "d", "second-order low-pass damping per element")
 
     pos_in = Input("doubles", event=True, size="vector_size",
                    doc="measured signal (velocities on the base, lengths on the torso)")
     enable = Input("bool", doc="true lets the controller act (mandatory: start fails unconnected)")
-    out = Output("doubles", size="vector_size", doc="control effort (0 while disabled)")
+    out = Output("doubles", size="vector_size", doc="control effort (0 while disabled, NaN where "
+                 "the error is not finite)")
     jointErrors = Output("doubles", size="vector_size",
-                         doc="e = references - pos_in (NaN where the measurement is unusable)")
+                         doc="e = references - pos_in (NaN where the measurement is NaN)")
     references = Output("doubles", size="vector_size", doc="the reference inputs, muxed")
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
+        self.n = 1  # vector_size at the last configure: the size of the filters' state
         self.stages: list[_Stage] = []
-        self.gain = np.zeros(1)
         self.ref_ports: list[InputPort] = []
         self.ffw_ports: list[InputPort] = []
-        self.guard = checks.InputGuard(self)
 
     # -- configuration -----------------------------------------------------------------
     def configure_hook(self) -> bool:
-        n = checks.vector_size(self)
-        ts = checks.sampling_time(self)
-        nref, nffw = self.number_of_refports, self.number_of_ffwports
-        self.require(1 <= nref <= 3, f"{self.name}: property number_of_refports = {nref} "
-                                     "must be 1, 2 or 3")
-        self.require(0 <= nffw <= 3, f"{self.name}: property number_of_ffwports = {nffw} "
-                                     "must be 0 to 3")
-        sizes = list(self.refinport_sizes)
-        self.require(len(sizes) == nref, f"{self.name}: property refinport_sizes has "
-                                         f"{checks.entries(len(sizes))} ({sizes}), "
-                                         f"number_of_refports is {nref}")
-        self.require(all(s >= 1 for s in sizes) and sum(sizes) == n,
-                     f"{self.name}: property refinport_sizes = {sizes} must be positive and "
-                     f"sum to vector_size = {n}")
-        chosen = self._chosen()
-        self.gain = checks.sized(self, "gains", n)
-        self.stages = [self._design(name, n, ts) for name in STAGES if name in chosen]
-        self._make_ports(sizes, nffw)
-        return True
-
-    def _chosen(self) -> set[str]:
-        chosen: set[str] = set()
-        for i, name in enumerate(self.controllers):
-            if name not in STAGES:
-                close = difflib.get_close_matches(name, list(STAGES), n=1)
-                hint = f" (did you mean {close[0]}?)" if close else ""
-                self.require(False, f"{self.name}: property controllers[{i}] = {name!r} is not "
-                                    f"one of {', '.join(STAGES)}{hint}")
-            if name in chosen:
+        # the core has checked every structural property's rules
+        n, ts = self.vector_size, self.sampling_time
+        seen: set[str] = set()
+        for name in self.controllers:
+            if name in seen:
                 log.warning("%s: property controllers names %s twice; it is applied once",
                             self.name, name)
-            chosen.add(name)
-        return chosen
+            seen.add(name)
+        self.stages = [self._design(name, ts) for name in STAGES if name in seen]
+        self.n = n
+        self._make_ports(list(self.refinport_sizes), self.number_of_ffwports)
+        return True
 
-    def _design(self, name: str, n: int, ts: float) -> _Stage:
-        values = []
-        freqs: dict[str, np.ndarray] = {}
-        for prop, kind in STAGES[name]:
-            if kind == "f":
-                v = checks.frequencies(self, prop, n, ts)
-                freqs[prop] = v
-            else:
-                v = checks.dampings(self, prop, n, pole=kind == "D")
-            values.append(v)
+    def _design(self, name: str, ts: float) -> _Stage:
+        values = [getattr(self, prop) for prop, _ in STAGES[name]]
+        for (prop, kind), v in zip(STAGES[name], values):
+            if kind == "D":
+                checks.warn_undamped(self, prop, v)
         proto: Prototype = _DESIGNS[name](*values)
         disc = tustin(proto, ts)
+        freqs = {prop: v for (prop, kind), v in zip(STAGES[name], values) if kind == "f"}
         checks.warn_passthrough(self, disc, freqs, ts, what=f"the {name}")
         return _Stage(name, disc.b, disc.a)
 
     def _make_ports(self, sizes: list[int], nffw: int) -> None:
-        n = self.vector_size
         wanted = {f"ref_in{i + 1}": s for i, s in enumerate(sizes)}
-        wanted.update({f"ffw_in{j + 1}": n for j in range(nffw)})
+        wanted.update({f"ffw_in{j + 1}": self.n for j in range(nffw)})
         for name in [p for p in self.ports if p.startswith(("ref_in", "ffw_in"))]:
             if wanted.get(name) != self.ports[name].size:
                 self.remove_port(name)
@@ -165,7 +189,7 @@ class Controller(TaskContext):
         return True
 
     def stop_hook(self) -> None:
-        self.out.write(np.zeros(len(self.gain)))
+        self.out.write(np.zeros(self.n))
         self.reset()
 
     def reset(self) -> None:
@@ -173,54 +197,47 @@ class Controller(TaskContext):
         for s in self.stages:
             s.bank.reset()
 
-    def _read(self, port: InputPort, n: int) -> np.ndarray | None:
-        """The latest sample of ``port`` (zeros before the first), None if unusable."""
-        status, sample = port.read()
-        if status == NoData:
-            return np.zeros(n)
-        return self.guard.vector(port.name, sample, n)
-
-    def _floats(self, name: str, x: np.ndarray | None, size: int) -> list[float]:
-        """``x`` as floats, NaN-filled when unusable, its non-finite entries reported."""
-        if x is None:
-            return [math.nan] * size
-        v = x.tolist()
-        if not all(map(math.isfinite, v)):
-            self.guard.finite(name, x)
-        return v
-
     def update_hook(self) -> None:
         status, sample = self.pos_in.read()
         if status != NewData:
             return
-        n = len(self.gain)
+        n = self.n
         # Python floats from here on: numpy costs about a microsecond a call on these
         # short vectors; the same element-wise operations in the same order give its bits
-        pos = self._floats("pos_in", self.guard.vector("pos_in", sample, n), n)
+        pos = conform(self, "pos_in", sample, n).tolist()
         ref: list[float] = []
         for p in self.ref_ports:
-            size = p.size
-            ref += self._floats(p.name, self._read(p, size), size)
+            status, r = p.read()
+            ref += [0.0] * p.size if status == NoData else conform(self, p.name, r, p.size).tolist()
         err = [r - x for r, x in zip(ref, pos)]
         self.references.write(np.array(ref))
         self.jointErrors.write(np.array(err))
+        active = None
+        if not all(map(math.isfinite, err)):
+            self._report_bad(pos, ref)
+            active = [math.isfinite(e) for e in err]
         status, enabled = self.enable.read()
         if status == NoData or not enabled:
             self.out.write(np.zeros(n))
             return
-        # a bad element outputs 0 and its filters hold their state; the others run on
-        active = None if all(map(math.isfinite, err)) else [math.isfinite(e) for e in err]
-        u = [g * e for g, e in zip(self.gain.tolist(), err)]
+        # an element with a bad error outputs NaN and its filters hold their state
+        u = [g * e for g, e in zip(self.gains.tolist(), err)]
         for s in self.stages:
             u = s.bank.step(u, active)
         for p in self.ffw_ports:
-            f = self._read(p, n)
-            if f is None:
+            status, f = p.read()
+            if status == NoData:
                 continue
-            fs = f.tolist()
-            if not all(map(math.isfinite, fs)):  # a bad entry adds 0.0 (and is reported)
-                fs = [fi if ok else 0.0 for fi, ok in zip(fs, self.guard.finite(p.name, f).tolist())]
+            fs = conform(self, p.name, f, n).tolist()
+            if not all(map(math.isfinite, fs)):
+                checks.report_nonfinite(self, p.name, fs, "that element's effort is NaN")
             u = [ui + fi for ui, fi in zip(u, fs)]
-        if active is not None:
-            u = [ui if a else 0.0 for ui, a in zip(u, active)]
         self.out.write(np.array(u))
+
+    def _report_bad(self, pos: list[float], ref: list[float]) -> None:
+        """Name the input behind a non-finite error (once per start and port)."""
+        checks.report_nonfinite(self, "pos_in", pos, _BAD_ERROR)
+        k = 0
+        for p in self.ref_ports:
+            checks.report_nonfinite(self, p.name, ref[k:k + p.size], _BAD_ERROR)
+            k += p.size

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deployer.core import Property, component
+from deployer.core import component
 
 from . import checks
 from .discretise import Prototype, low_pass_1
@@ -14,8 +14,7 @@ from .lti_filter import LtiFilter
 class FirstOrderLowPass(LtiFilter):
     """First-order low-pass per element, H = 1/(s/w + 1), prewarped at the pole."""
 
-    pole_frequency = Property("array", [], "pole (cut-off) frequency per element", unit="Hz")
+    pole_frequency = checks.frequencies("pole (cut-off) frequency per element")
 
     def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
-        f = checks.frequencies(self, "pole_frequency", n, ts)
-        return low_pass_1(f), {"pole_frequency": f}
+        return low_pass_1(self.pole_frequency), {"pole_frequency": self.pole_frequency}

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deployer.core import Property, component
+from deployer.core import component
 
 from . import checks
 from .discretise import Prototype, lead_lag
@@ -18,10 +18,9 @@ class LeadLag(LtiFilter):
     with the zero above the pole a lag.
     """
 
-    zero_frequency = Property("array", [], "zero frequency per element", unit="Hz")
-    pole_frequency = Property("array", [], "pole frequency per element", unit="Hz")
+    zero_frequency = checks.frequencies("zero frequency per element")
+    pole_frequency = checks.frequencies("pole frequency per element")
 
     def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
-        fz = checks.frequencies(self, "zero_frequency", n, ts)
-        fp = checks.frequencies(self, "pole_frequency", n, ts)
+        fz, fp = self.zero_frequency, self.pole_frequency
         return lead_lag(fz, fp), {"zero_frequency": fz, "pole_frequency": fp}

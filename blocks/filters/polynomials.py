@@ -2,25 +2,47 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from deployer.core import Input, NewData, Output, Property, component, TaskContext
+from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core.samples import conform
 
 from . import checks
+
+
+def _coefficient_count(i: int) -> Callable[[Any, np.ndarray], str | None]:
+    """Rule of ``coefficients<i+1>``: orders[i] + 1 entries."""
+    def check(comp: Any, value: np.ndarray) -> str | None:
+        want = comp.orders[i] + 1
+        if len(value) == want:
+            return None
+        return f"has {checks.entries(len(value))} ({checks.show(value)}), orders[{i}] + 1 is {want}"
+    return check
 
 
 @component("FILTERS::Polynomials")
 class Polynomials(TaskContext):
     """Evaluate out[i] = sum_k coefficients<i+1>[k] * in[i]^k (ascending powers).
 
-    The properties ``coefficients1..N`` (N = vector_size, each orders[i] + 1 entries)
-    exist after configure; start checks their sizes. SERGIO turns its motor thermistor
-    voltage into degrees with (128.1, -36.73, 1.465).
+    The properties ``coefficients1..N`` (N = vector_size, each orders[i] + 1 finite
+    entries) exist after configure; start checks them, and a write while running is
+    checked the same way and used from the next sample. SERGIO turns its motor
+    thermistor voltage into degrees with (128.1, -36.73, 1.465); its script writes
+    ``orders = ints(2)``: one polynomial, of order 2.
+
+    Bad data: ``in`` follows the library's rule for sizes (missing elements read as 0,
+    extra ones are ignored, reported once); NaN stays NaN through the polynomial (and
+    inf gives inf or NaN), reported once, so a safety downstream (the motor
+    temperature check) sees it.
     """
 
-    vector_size = Property("int", 1, "number of elements, one polynomial each", unit="-")
-    orders = Property("ints", [], "order (highest power) of each element's polynomial", unit="-")
+    vector_size = Property("int", 1, "number of elements, one polynomial each", unit="-", min=1,
+                           structural=True)
+    orders = Property("ints", [], "order (highest power) of each element's polynomial", unit="-",
+                      size="vector_size", min=0, structural=True)
 
     in_ = Input("doubles", name="in", event=True, size="vector_size", doc="x per element")
     out = Output("doubles", size="vector_size", doc="p_i(x_i) per element (NaN stays NaN)")
@@ -30,50 +52,47 @@ class Polynomials(TaskContext):
         self.c = np.zeros((1, 1))
         self.rows: list[list[float]] = [[0.0]]
         self.made: list[str] = []
-        self.guard = checks.InputGuard(self)
+        self._source: list[np.ndarray] = []  # the coefficient arrays self.rows was built from
 
     def configure_hook(self) -> bool:
-        n = checks.vector_size(self)
-        orders = list(self.orders)
-        self.require(len(orders) == n, f"{self.name}: property orders has "
-                                       f"{checks.entries(len(orders))} ({orders}), "
-                                       f"vector_size is {n}")
-        for i, k in enumerate(orders):
-            self.require(k >= 0, f"{self.name}: property orders[{i}] = {k} must not be negative")
-        names = [f"coefficients{i + 1}" for i in range(n)]
+        names = [f"coefficients{i + 1}" for i in range(self.vector_size)]
         for name in self.made:
             if name not in names:
                 self.properties.pop(name, None)
         for i, name in enumerate(names):
-            if name not in self.properties:  # a reconfigure keeps values already set
-                self.add_property(name, "array", [], f"coefficients of element {i + 1}'s "
-                                  f"polynomial, ascending powers ({orders[i] + 1} entries)",
-                                  unit="out/in^k")
+            kept = getattr(self, name) if name in self.properties else None
+            self.properties.pop(name, None)
+            self.add_property(name, "array", [], f"coefficients of element {i + 1}'s polynomial, "
+                              f"ascending powers ({self.orders[i] + 1} entries)", unit="out/in^k",
+                              check=_coefficient_count(i))
+            if kept is not None:  # a reconfigure keeps the values already set
+                setattr(self, name, kept)
         self.made = names
         return True
 
     def start_hook(self) -> bool:
-        n = len(self.made)
-        c = np.zeros((n, max(self.orders, default=0) + 1))
-        for i, name in enumerate(self.made):
-            c[i, :self.orders[i] + 1] = checks.sized(self, name, self.orders[i] + 1,
-                                                      f"orders[{i}] + 1")
+        self._build()  # the core has checked the coefficients' rules
+        return True
+
+    def _build(self) -> None:
+        self._source = [getattr(self, name) for name in self.made]
+        c = np.zeros((len(self.made), max(self.orders, default=0) + 1))
+        for i, v in enumerate(self._source):
+            c[i, :len(v)] = v
         self.c = c
         self.rows = c.tolist()  # the coefficients as floats, for update_hook
-        return True
 
     def update_hook(self) -> None:
         status, sample = self.in_.read()
         if status != NewData:
             return
-        n = self.c.shape[0]
-        x = self.guard.vector("in", sample, n)
-        if x is None:
-            self.out.write(np.full(n, np.nan))
-            return
-        xs = x.tolist()
+        for name, v in zip(self.made, self._source):
+            if getattr(self, name) is not v:  # written while running (and checked): use it
+                self._build()
+                break
+        xs = conform(self, "in", sample, len(self.rows)).tolist()
         if not all(map(math.isfinite, xs)):
-            self.guard.finite("in", x)  # NaN propagates through the polynomial by itself
+            checks.report_nonfinite(self, "in", xs, "that element's output is not finite either")
         # Horner on floats, over every column of c (the zero padding of a lower order
         # included, as numpy did it on the whole array): the same operations, its bits
         ys = []

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deployer.core import Property, component
+from deployer.core import component
 
 from . import checks
 from .discretise import Prototype, low_pass_2
@@ -12,12 +12,14 @@ from .lti_filter import LtiFilter
 
 @component("FILTERS::SecondOrderLowPasses")
 class SecondOrderLowPasses(LtiFilter):
-    """Second-order low-pass per element, H = 1/((s/w)^2 + 2 d s/w + 1), prewarped at the pole."""
+    """Second-order low-pass per element, H = 1/((s/w)^2 + 2 d s/w + 1), prewarped at the pole.
 
-    pole_frequency = Property("array", [], "pole frequency per element", unit="Hz")
-    pole_damping = Property("array", [], "relative damping of the pole per element", unit="-")
+    A zero damping is accepted with a warning (the filter rings at its pole).
+    """
+
+    pole_frequency = checks.frequencies("pole frequency per element")
+    pole_damping = checks.dampings("relative damping of the pole per element")
 
     def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
-        f = checks.frequencies(self, "pole_frequency", n, ts)
-        d = checks.dampings(self, "pole_damping", n, pole=True)
-        return low_pass_2(f, d), {"pole_frequency": f}
+        checks.warn_undamped(self, "pole_damping", self.pole_damping)
+        return low_pass_2(self.pole_frequency, self.pole_damping), {"pole_frequency": self.pole_frequency}

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from deployer.core import Property, component
+from deployer.core import component
 
 from . import checks
 from .discretise import Prototype, weak_integrator
@@ -17,9 +17,7 @@ class WeakIntegrators(LtiFilter):
     Prewarped at the zero.
     """
 
-    zero_frequency = Property("array", [], "zero frequency per element (integral action "
-                              "below it)", unit="Hz")
+    zero_frequency = checks.frequencies("zero frequency per element (integral action below it)")
 
     def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
-        fz = checks.frequencies(self, "zero_frequency", n, ts)
-        return weak_integrator(fz), {"zero_frequency": fz}
+        return weak_integrator(self.zero_frequency), {"zero_frequency": self.zero_frequency}

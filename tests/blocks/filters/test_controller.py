@@ -6,6 +6,7 @@ import pytest
 from scipy import signal
 
 from harness import Harness
+from deployer.core.errors import PropertyTypeError
 from blocks.filters.controller import Controller
 from filters_support import TS, prewarped, warnings_of
 
@@ -171,23 +172,98 @@ def test_reconfigure_keeps_connections_and_drops_surplus_ports():
     assert h.comp.cleanup() and "ref_in1" not in h.comp.ports
 
 
-def test_bad_measurement_zeroes_that_element_and_shows_in_the_error(caplog):
+def test_bad_measurement_gives_a_nan_effort_on_that_element_and_its_filters_hold(caplog):
+    """Never silent: the element with a NaN error writes NaN (an invalid effort, on which
+    the Safety trips) and its filters do not take the sample in; the others run on."""
     ref, pos = signals(100, seed=24)
     posb = pos.copy()
     posb[50, 1] = np.nan
     h = make(["WeakIntegrator", "LowPass"])
     out, err, _ = run(h, ref, posb)
-    assert out[50, 1] == 0.0 and np.isnan(err[50, 1])
+    assert np.isnan(out[50, 1]) and np.isnan(err[50, 1])
+    assert np.isfinite(np.delete(out, 50, axis=0)).all() and np.isfinite(out[50, [0, 2]]).all()
     want = reference_chain(["WeakIntegrator", "LowPass"], ref - pos)
     np.testing.assert_allclose(out[:, 0], want[:, 0], rtol=1e-12, atol=1e-12 * np.abs(want).max())
     keep = [k for k in range(100) if k != 50]
     want1 = reference_chain(["WeakIntegrator", "LowPass"], (ref - pos)[keep])[:, 1]
     np.testing.assert_allclose(out[keep, 1], want1, rtol=1e-12, atol=1e-12 * np.abs(want1).max())
-    assert any(m.startswith("uut: input pos_in[1] = nan") for m in warnings_of(caplog))
-    # a measurement of the wrong size: every error NaN (a safety trips), out zero
-    h.feed("pos_in", np.zeros(2))
+    msgs = [m for m in warnings_of(caplog) if "not a finite number" in m]
+    assert len(msgs) == 1 and msgs[0].startswith("uut: input pos_in[1] = nan: not a finite number; "
+                                                 "that element's effort is NaN")
+
+
+def test_a_nan_reference_or_feedforward_makes_that_effort_nan(caplog):
+    h = make(["LowPass"], nffw=1)
+    ref, pos = np.ones((4, N)), np.zeros((4, N))
+    ref[1, 2] = np.inf
+    ffw = np.zeros((4, N))
+    ffw[2, 0] = np.nan
+    out, err, _ = run(h, ref, pos, ffw=[ffw])
+    assert np.isinf(err[1, 2]) and np.isnan(out[1, 2]) and np.isfinite(np.delete(out[1], 2)).all()
+    assert np.isnan(out[2, 0]) and np.isfinite(out[2, 1:]).all() and np.isfinite(out[3]).all()
+    msgs = warnings_of(caplog)
+    assert any(m.startswith("uut: input ref_in1[2] = inf: not a finite number") for m in msgs)
+    assert any(m.startswith("uut: input ffw_in1[0] = nan: not a finite number") for m in msgs)
+
+
+def test_sizes_are_data_a_short_measurement_reads_zeros(caplog):
+    """The library's rule: the missing elements of a short sample read as 0, extra ones
+    are ignored, each said once; the controller computes on with finite efforts."""
+    h = make(["LowPass"])
+    h.feed("enable", True)
+    h.feed("ref_in1", np.array([1.0, 2.0, 3.0]))
+    h.feed("pos_in", np.array([0.5, 0.5]))
     h.step()
-    assert np.isnan(h.output("jointErrors")).all() and h.output("out").tolist() == [0.0] * N
+    assert h.output("jointErrors").tolist() == [0.5, 1.5, 3.0]
+    assert np.isfinite(h.output("out")).all()
+    h.feed("ref_in1", np.array([1.0, 2.0, 3.0, 4.0]))
+    h.feed("pos_in", np.zeros(3))
+    h.step()
+    assert h.output("references").tolist() == [1.0, 2.0, 3.0]
+    msgs = [m for m in warnings_of(caplog) if "are expected" in m]
+    assert len(msgs) == 2
+    assert msgs[0].startswith("uut: input pos_in received 2 values where 3 are expected: the missing "
+                              "elements read as 0")
+    assert msgs[1].startswith("uut: input ref_in1 received 4 values where 3 are expected: the extra "
+                              "elements are ignored")
+
+
+def test_gains_may_change_while_running_a_bad_write_is_refused_and_the_old_gains_kept():
+    ref, pos = signals(20, seed=26)
+    h = make([])
+    out, _, _ = run(h, ref[:10], pos[:10])
+    np.testing.assert_allclose(out, (ref - pos)[:10] * PARAMS["gains"], rtol=1e-15)
+    for bad, words in (([1.0, 2.0], "gains has 2 entries ([1, 2]), vector_size is 3"),
+                       ([1.0, np.nan, 1.0], "gains[1] = nan is not a finite number")):
+        with pytest.raises(PropertyTypeError) as exc:
+            h.comp.property("gains").set(bad)
+        assert words in str(exc.value) and "refused while uut runs; it stays [180, 180, 80]" in str(exc.value)
+    h.comp.property("gains").set([1.0, 2.0, 3.0])
+    out, _, _ = run(h, ref[10:], pos[10:])
+    np.testing.assert_allclose(out, (ref - pos)[10:] * [1.0, 2.0, 3.0], rtol=1e-15)
+
+
+@pytest.mark.parametrize("prop, value", [
+    ("pole_freq_LowPass", [100.0, 100.0, 100.0]), ("controllers", ["LowPass", "Notch"]),
+    ("vector_size", 2), ("refinport_sizes", [2, 1]), ("sampling_time", 0.002),
+    ("zero_freq_Notch", [np.nan] * 3),
+])
+def test_what_shapes_the_filters_cannot_change_while_running(prop, value):
+    h = make(["LowPass"])
+    old = h.comp.property(prop).get()
+    with pytest.raises(PropertyTypeError, match=f"uut.{prop} cannot change while uut runs"):
+        h.comp.property(prop).set(value)
+    assert np.array_equal(np.asarray(h.comp.property(prop).get()), np.asarray(old))
+    ref, pos = signals(30, seed=27)
+    out, _, _ = run(h, ref, pos)
+    want = reference_chain(["LowPass"], ref - pos)
+    np.testing.assert_allclose(out, want, rtol=1e-12, atol=1e-12 * np.abs(want).max())
+
+
+def test_gains_of_the_wrong_size_refuse_start():
+    h = make(ALL, gains=[1.0])
+    assert h.configured and not h.started
+    assert h.comp.last_error == "uut: property gains has 1 entry ([1]), vector_size is 3"
 
 
 def test_low_pass_at_nyquist_deploys_as_a_pass_through(caplog):
@@ -200,8 +276,8 @@ def test_low_pass_at_nyquist_deploys_as_a_pass_through(caplog):
 
 
 def test_parameters_of_unused_filters_are_not_checked():
-    h = make(["LowPass"], zero_freq_Notch=[], pole_freq_LeadLag=[9999.0])
-    assert h.configured
+    h = make(["LowPass"], zero_freq_Notch=[], pole_freq_LeadLag=[9999.0], zero_damp_Notch=[np.nan])
+    assert h.configured and h.started
 
 
 @pytest.mark.parametrize("change, text", [
@@ -209,15 +285,17 @@ def test_parameters_of_unused_filters_are_not_checked():
      "uut: property controllers[1] = 'Lowpass' is not one of WeakIntegrator, LeadLag, Notch, LowPass "
      "(did you mean LowPass?)"),
     ({"controllers": ["PID"]}, "uut: property controllers[0] = 'PID' is not one of"),
-    ({"gains": [1.0]}, "uut: property gains has 1 entry ([1]), vector_size is 3"),
-    ({"number_of_refports": 4, "refinport_sizes": [1, 1, 1, 0]}, "uut: property number_of_refports = 4 must be 1, 2 or 3"),
-    ({"number_of_ffwports": 4}, "uut: property number_of_ffwports = 4 must be 0 to 3"),
-    ({"refinport_sizes": [2]}, "uut: property refinport_sizes = [2] must be positive and sum to vector_size = 3"),
+    ({"number_of_refports": 4, "refinport_sizes": [1, 1, 1, 0]}, "uut: property number_of_refports = 4 must be at most 3"),
+    ({"number_of_refports": 0, "refinport_sizes": []}, "uut: property number_of_refports = 0 must be at least 1"),
+    ({"number_of_ffwports": 4}, "uut: property number_of_ffwports = 4 must be at most 3"),
+    ({"refinport_sizes": [2]}, "uut: property refinport_sizes = [2] must sum to vector_size = 3"),
+    ({"number_of_refports": 2, "refinport_sizes": [3, 0]}, "uut: property refinport_sizes[1] = 0 must be at least 1"),
     ({"number_of_refports": 2}, "uut: property refinport_sizes has 1 entry ([3]), number_of_refports is 2"),
     ({"pole_freq_LowPass": [200.0, 200.0]}, "uut: property pole_freq_LowPass has 2 entries ([200, 200]), vector_size is 3"),
     ({"zero_freq_Notch": [35.0, 600.0, 10.0]}, "uut: property zero_freq_Notch[1] = 600 Hz is above Nyquist"),
-    ({"pole_damp_Notch": [0.5, -0.5, 0.5]}, "uut: property pole_damp_Notch[1] = -0.5 must not be negative"),
-    ({"zero_freq_WeakIntegrator": [0.0, 1.0, 1.0]}, "uut: property zero_freq_WeakIntegrator[0] = 0 Hz must be positive"),
+    ({"pole_damp_Notch": [0.5, -0.5, 0.5]}, "uut: property pole_damp_Notch[1] = -0.5 must be at least 0"),
+    ({"zero_freq_WeakIntegrator": [0.0, 1.0, 1.0]}, "uut: property zero_freq_WeakIntegrator[0] = 0 must be positive"),
+    ({"pole_freq_LeadLag": [30.0, np.nan, 60.0]}, "uut: property pole_freq_LeadLag[1] = nan is not a finite number"),
 ])
 def test_bad_configuration_fails_configure(change, text):
     kw = {"refs": tuple(change.pop("refinport_sizes", [N]))}

@@ -52,10 +52,20 @@ def test_nyquist_pass_through(caplog):
 @pytest.mark.parametrize("props, text", [
     ({"pole_frequency": [1.0, 2.0]}, "uut: property pole_frequency has 2 entries ([1, 2]), vector_size is 1"),
     ({"pole_frequency": [501.0]}, "uut: property pole_frequency[0] = 501 Hz is above Nyquist"),
-    ({"pole_frequency": [10.0], "sampling_time": 0.0}, "uut: property sampling_time = 0 s must be a positive sampling time"),
+    ({"pole_frequency": [10.0], "sampling_time": 0.0}, "uut: property sampling_time = 0 must be positive"),
+    ({"pole_frequency": [10.0], "sampling_time": float("nan")},
+     "uut: property sampling_time = nan is not a finite number"),
     ({"pole_frequency": [], "vector_size": 0}, "uut: property vector_size = 0 must be at least 1"),
 ])
 def test_bad_properties_fail_configure(props, text):
     h = Harness(FirstOrderLowPass, props)
     assert not h.configured
     assert h.comp.last_error.startswith(text)
+
+
+def test_nyquist_is_that_of_the_sampling_time():
+    assert make([600.0], ts=0.0005).configured
+    h = make([600.0], ts=0.001)
+    assert not h.configured
+    assert h.comp.last_error == ("uut: property pole_frequency[0] = 600 Hz is above Nyquist "
+                                 "(500 Hz at sampling_time 0.001 s)")

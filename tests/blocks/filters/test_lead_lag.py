@@ -62,7 +62,7 @@ def test_both_at_nyquist_is_a_pass_through_naming_both(caplog):
 @pytest.mark.parametrize("fz, fp, text", [
     ([15.0], [50.0, 1.0], "uut: property pole_frequency has 2 entries ([50, 1]), vector_size is 1"),
     ([15.0], [700.0], "uut: property pole_frequency[0] = 700 Hz is above Nyquist"),
-    ([-15.0], [50.0], "uut: property zero_frequency[0] = -15 Hz must be positive"),
+    ([-15.0], [50.0], "uut: property zero_frequency[0] = -15 must be positive"),
 ])
 def test_bad_properties_fail_configure(fz, fp, text):
     h = Harness(LeadLag, {"zero_frequency": fz, "pole_frequency": fp})

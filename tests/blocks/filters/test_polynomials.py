@@ -4,6 +4,7 @@ import pytest
 from numpy.polynomial import polynomial as P
 
 from harness import Harness
+from deployer.core.errors import PropertyTypeError
 from blocks.filters.polynomials import Polynomials
 from filters_support import drive, warnings_of
 
@@ -49,7 +50,7 @@ def test_start_fails_on_coefficients_of_the_wrong_size(coefficients, text):
 
 @pytest.mark.parametrize("orders, text", [
     ([1, 2], "uut: property orders has 2 entries ([1, 2]), vector_size is 1"),
-    ([-1], "uut: property orders[0] = -1 must not be negative"),
+    ([-1], "uut: property orders[0] = -1 must be at least 0"),
 ])
 def test_configure_fails_on_bad_orders(orders, text):
     h = Harness(Polynomials, {"vector_size": 1, "orders": orders})
@@ -67,6 +68,42 @@ def test_nan_passes_through_reported_once(caplog):
     y = drive(h, [[np.nan, 1.0], [np.nan, 2.0]])
     assert np.isnan(y[:, 0]).all() and y[:, 1].tolist() == [2.0, 3.0]
     assert len([m for m in warnings_of(caplog) if "in[0] = nan" in m]) == 1
-    h.feed("in", np.ones(5))
+    h.feed("in", "unreadable")
     h.step()
     assert np.isnan(h.output("out")).all()
+
+
+def test_sizes_are_data_missing_elements_read_as_zero_extra_ones_are_ignored(caplog):
+    h = make([1, 1], [[0.0, 2.0], [1.0, 1.0]])
+    assert drive(h, [[1.0, 1.0, 5.0], [3.0]]).tolist() == [[2.0, 2.0], [6.0, 1.0]]
+    msgs = [m for m in warnings_of(caplog) if "are expected" in m]
+    assert len(msgs) == 1 and msgs[0].startswith("uut: input in received 3 values where 2 are expected")
+
+
+def test_the_real_script_writes_orders_ints_2_one_polynomial_of_order_2():
+    """``Thermistor.orders = ints(2)`` (RTT: the value constructor first) is [2]."""
+    from deployer.core import Engine
+    from deployer.deployment import Deployer
+    from deployer.script import Interpreter
+    d = Deployer("HARDWARE", Engine())
+    Interpreter(d).run_text('loadComponent("Thermistor", "FILTERS::Polynomials")\n'
+                            "Thermistor.orders = ints(2)\n"
+                            "Thermistor.configure\n"
+                            "Thermistor.coefficients1 = array(128.1, -36.73, 1.465)\n")
+    comp = d.get_component("Thermistor")
+    assert comp.orders == [2] and comp.vector_size == 1
+    assert "coefficients1" in comp.properties and "coefficients2" not in comp.properties
+
+
+def test_coefficients_may_change_while_running_a_bad_write_is_refused_and_the_old_ones_kept():
+    h = make([2], [THERMISTOR])
+    for bad, words in (([1.0, 2.0], "coefficients1 has 2 entries ([1, 2]), orders[0] + 1 is 3"),
+                       ([1.0, np.nan, 2.0], "coefficients1[1] = nan is not a finite number")):
+        with pytest.raises(PropertyTypeError) as exc:
+            h.comp.property("coefficients1").set(bad)
+        assert words in str(exc.value) and "refused while uut runs; it stays [128.1, -36.73, 1.465]" in str(exc.value)
+    assert abs(drive(h, [[3.3]]).item() - 22.85) < 0.01
+    h.comp.property("coefficients1").set([1.0, 0.0, 1.0])
+    assert drive(h, [[3.0]]).item() == 10.0
+    with pytest.raises(PropertyTypeError, match="orders cannot change while uut runs"):
+        h.comp.property("orders").set([1])

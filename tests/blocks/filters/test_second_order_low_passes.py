@@ -4,6 +4,7 @@ import pytest
 from scipy import signal
 
 from harness import Harness
+from deployer.core import State
 from blocks.filters.second_order_low_passes import SecondOrderLowPasses
 from filters_support import TS, continuous_at, discrete_at, drive, prewarped, warnings_of
 
@@ -65,9 +66,11 @@ def test_pole_at_nyquist_is_a_pass_through_with_a_warning(caplog):
     ([100.0, 50.0], [0.7], "uut: property pole_frequency has 2 entries ([100, 50]), vector_size is 1"),
     ([100.0], [0.7, 0.7], "uut: property pole_damping has 2 entries ([0.7, 0.7]), vector_size is 1"),
     ([600.0], [0.7], "uut: property pole_frequency[0] = 600 Hz is above Nyquist (500 Hz at sampling_time 0.001 s)"),
-    ([-5.0], [0.7], "uut: property pole_frequency[0] = -5 Hz must be positive"),
-    ([0.0], [0.7], "uut: property pole_frequency[0] = 0 Hz must be positive"),
-    ([100.0], [-0.1], "uut: property pole_damping[0] = -0.1 must not be negative"),
+    ([-5.0], [0.7], "uut: property pole_frequency[0] = -5 must be positive"),
+    ([0.0], [0.7], "uut: property pole_frequency[0] = 0 must be positive"),
+    ([np.inf], [0.7], "uut: property pole_frequency[0] = inf is not a finite number"),
+    ([100.0], [-0.1], "uut: property pole_damping[0] = -0.1 must be at least 0"),
+    ([100.0], [np.nan], "uut: property pole_damping[0] = nan is not a finite number"),
 ])
 def test_bad_properties_fail_configure(f, d, text):
     h = Harness(SecondOrderLowPasses, {"vector_size": 1, "pole_frequency": f, "pole_damping": d})
@@ -87,3 +90,73 @@ def test_zero_damping_is_accepted_with_a_warning(caplog):
     assert any("pole_damping[0] = 0" in m and "undamped" in m for m in warnings_of(caplog))
     p = np.roots(h.comp.a[0])
     np.testing.assert_allclose(np.abs(p), 1.0, rtol=1e-12)  # poles on the unit circle
+
+
+REAL_BASE = """\
+# the real base_controller.ops, in short: 3 joint errors into a 4-channel error filter
+var double TS = 0.001
+loadComponent("Ref", "SOURCES::ConstantSignal")
+setActivity("Ref", TS, HighestPriority, ORO_SCHED_RT)
+Ref.vector_size = 3
+Ref.value = array(0.3, -0.2, 0.5)
+Ref.configure
+loadComponent("Pos", "SOURCES::ConstantSignal")
+setActivity("Pos", TS, HighestPriority, ORO_SCHED_RT)
+Pos.vector_size = 3
+Pos.value = array(0.1, 0.1, 0.1)
+Pos.configure
+loadComponent("Enable", "SOURCES::ConstantBool")
+setActivity("Enable", TS, HighestPriority, ORO_SCHED_RT)
+Enable.value = true
+Enable.configure
+loadComponent("BASE_Controller", "FILTERS::Controller")
+setActivity("BASE_Controller", 0.0, HighestPriority, ORO_SCHED_RT)
+BASE_Controller.vector_size = 3
+BASE_Controller.sampling_time = TS
+BASE_Controller.number_of_refports = 1
+BASE_Controller.refinport_sizes = ints (3)
+BASE_Controller.gains = array(1.0, 1.0, 1.0)
+BASE_Controller.configure
+loadComponent("BASE_ErrorFilter", "FILTERS::SecondOrderLowPasses")
+setActivity("BASE_ErrorFilter", 0.0, HighestPriority, ORO_SCHED_RT)
+BASE_ErrorFilter.vector_size = 4
+BASE_ErrorFilter.sampling_time = TS
+BASE_ErrorFilter.pole_frequency = array(100.0, 100.0, 100.0, 100.0)
+BASE_ErrorFilter.pole_damping = array(0.7, 0.7, 0.7, 0.7)
+BASE_ErrorFilter.configure
+connect("Ref.out", "BASE_Controller.ref_in1", ConnPolicy())
+connect("Pos.out", "BASE_Controller.pos_in", ConnPolicy())
+connect("Enable.out", "BASE_Controller.enable", ConnPolicy())
+connect("BASE_Controller.jointErrors", "BASE_ErrorFilter.in", ConnPolicy())
+Ref.start
+Pos.start
+Enable.start
+BASE_Controller.start
+BASE_ErrorFilter.start
+"""
+
+
+def test_the_real_base_feeds_three_joint_errors_to_four_channels(caplog):
+    """SERGIO's base script, unchanged: ``refinport_sizes = ints (3)`` is one reference
+    port of 3, and the 4-channel error filter reads the missing 4th error as 0 (said
+    once), so it writes 4 finite values, the first 3 the filtered errors."""
+    from deployer.core import Engine
+    from deployer.deployment import Deployer
+    from deployer.script import Interpreter
+    d = Deployer("HARDWARE", Engine())
+    Interpreter(d).run_text(REAL_BASE, "base_controller.ops")
+    ctrl, filt = d.get_component("BASE_Controller"), d.get_component("BASE_ErrorFilter")
+    assert ctrl.refinport_sizes == [3] and ctrl.port("ref_in1").size == 3
+    assert filt.state == State.Running
+    outs = []
+    for _ in range(300):
+        d.engine_.step()
+        outs.append(filt.port("out").last)
+    outs = np.array(outs[5:])
+    assert outs.shape[1] == 4 and np.isfinite(outs).all()
+    assert (outs[:, 3] == 0.0).all()
+    np.testing.assert_allclose(outs[-1, :3], [0.2, -0.3, 0.4], atol=1e-9)  # unit DC gain
+    msgs = [m for m in warnings_of(caplog) if m.startswith("BASE_ErrorFilter: input in received")]
+    assert msgs == ["BASE_ErrorFilter: input in received 3 values where 4 are expected: the missing "
+                    "elements read as 0 (RTT checks the type of a connection, not the size) "
+                    "(reported once until the next start)"]

@@ -57,10 +57,10 @@ def test_nyquist_pass_through(caplog):
 
 
 @pytest.mark.parametrize("change, text", [
-    ({"zero_damping": [-0.1]}, "uut: property zero_damping[0] = -0.1 must not be negative"),
+    ({"zero_damping": [-0.1]}, "uut: property zero_damping[0] = -0.1 must be at least 0"),
     ({"pole_damping": [0.5, 0.5]}, "uut: property pole_damping has 2 entries ([0.5, 0.5]), vector_size is 1"),
     ({"pole_frequency": [550.0]}, "uut: property pole_frequency[0] = 550 Hz is above Nyquist"),
-    ({"zero_frequency": [-1.0]}, "uut: property zero_frequency[0] = -1 Hz must be positive"),
+    ({"zero_frequency": [-1.0]}, "uut: property zero_frequency[0] = -1 must be positive"),
 ])
 def test_bad_properties_fail_configure(change, text):
     props = {"zero_frequency": [35.0], "zero_damping": [0.1], "pole_frequency": [35.0], "pole_damping": [0.5]}

@@ -59,7 +59,7 @@ def test_nyquist_pass_through(caplog):
 @pytest.mark.parametrize("fz, text", [
     ([], "uut: property zero_frequency has 0 entries ([]), vector_size is 1"),
     ([1000.0], "uut: property zero_frequency[0] = 1000 Hz is above Nyquist"),
-    ([0.0], "uut: property zero_frequency[0] = 0 Hz must be positive"),
+    ([0.0], "uut: property zero_frequency[0] = 0 must be positive"),
 ])
 def test_bad_properties_fail_configure(fz, text):
     h = Harness(WeakIntegrators, {"zero_frequency": fz})
