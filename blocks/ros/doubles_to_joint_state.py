@@ -1,21 +1,32 @@
 """ROS::DoublesToJointState: a vector of joint positions as sensor_msgs/JointState."""
 from __future__ import annotations
 
-import numpy as np
+from typing import Any
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import JointState
-from deployer.core.types import all_finite
+from deployer.core.samples import conform
+
+
+def _not_empty(comp: Any, names: list[str]) -> str | None:
+    """Rule of JointNames: one name per element of ``in``, so at least one."""
+    return None if names else "is empty; it needs one name per element of 'in'"
 
 
 @component("ROS::DoublesToJointState")
 class DoublesToJointState(TaskContext):
     """Publish ``in`` as the positions of a JointState with the names ``JointNames``.
 
-    Velocity and effort are left empty; the stamp is the engine time. A sample of the wrong size or with NaN/inf writes nothing (logged once).
+    Velocity and effort are left empty; the stamp is the engine time.
+
+    Bad data: ``in`` follows the library's rule for sizes (one element per name; missing
+    elements read as 0, extra ones are ignored, reported once); NaN and inf are published
+    as they came, and a sample that is not a vector of numbers publishes NaN positions
+    (reported once).
     """
 
-    JointNames = Property("strings", [], "joint names, one per element of in")
+    JointNames = Property("strings", [], "joint names, one per element of in", check=_not_empty,
+                          structural=True)
 
     in_ = Input("doubles", name="in", event=True, size="n_joints", doc="joint positions (rad or m)")
     out = Output("sensor_msgs/JointState", doc="name = JointNames, position = in")
@@ -26,8 +37,6 @@ class DoublesToJointState(TaskContext):
         return len(self.JointNames) or None
 
     def start_hook(self) -> bool:
-        self.require(len(self.JointNames) >= 1,
-                     f"{self.name}: property JointNames is empty; it needs one name per element of 'in'")
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
         return True
 
@@ -35,10 +44,6 @@ class DoublesToJointState(TaskContext):
         status, x = self.in_.read()
         if status != NewData:
             return
-        x = np.asarray(x, dtype=float).ravel()
-        n = len(self.JointNames)
-        if x.size != n or not all_finite(x):
-            self.report_once("in", f"input 'in' {x.tolist()} is not {n} finite values "
-                             f"(JointNames {self.JointNames}); nothing written")
-            return
-        self.out.write(JointState(name=list(self.JointNames), position=x.copy(), stamp=self.time()))
+        names = self.JointNames
+        self.out.write(JointState(name=list(names), position=conform(self, "in", x, len(names)),
+                                  stamp=self.time()))

@@ -1,10 +1,9 @@
 """ROS::DoublesToROS: each element of a vector on its own std_msgs/Float64 port."""
 from __future__ import annotations
 
-import numpy as np
-
 from deployer.core import Input, NewData, Property, TaskContext, component
 from deployer.core.msgs import Float64
+from deployer.core.samples import conform
 
 
 #: Upper bound on NumberOfDoublesInVector: more is a typo, not a vector.
@@ -15,11 +14,13 @@ MAX_OUTPUTS = 100
 class DoublesToROS(TaskContext):
     """Publish element i of ``in`` as std_msgs/Float64 on ``out<i>`` (ports made at configure).
 
-    A vector of the wrong size writes nothing; a NaN/inf element is not written (the
-    others are); both are logged once.
+    Bad data: ``in`` follows the library's rule for sizes (missing elements read as 0,
+    extra ones are ignored, reported once); NaN and inf are published as they came, and
+    a sample that is not a vector of numbers publishes NaN on every port (reported once).
     """
 
-    NumberOfDoublesInVector = Property("int", 1, "elements of in, and number of out ports", unit="-")
+    NumberOfDoublesInVector = Property("int", 1, "elements of in, and number of out ports", unit="-",
+                                       min=1, max=MAX_OUTPUTS, structural=True)
 
     in_ = Input("doubles", name="in", event=True, size="NumberOfDoublesInVector", doc="the vector")
 
@@ -29,8 +30,6 @@ class DoublesToROS(TaskContext):
 
     def configure_hook(self) -> bool:
         n = self.NumberOfDoublesInVector
-        self.require(1 <= n <= MAX_OUTPUTS, f"{self.name}: property NumberOfDoublesInVector must be in "
-                     f"1..{MAX_OUTPUTS}, got {n}")
         if len(self.outs) != n:  # a re-configure with the same size keeps the connections
             self._remove_outputs()
             self.outs = [self.add_output(f"out{i + 1}", "std_msgs/Float64", doc=f"element {i + 1} of in")
@@ -53,14 +52,5 @@ class DoublesToROS(TaskContext):
         status, x = self.in_.read()
         if status != NewData:
             return
-        x = np.asarray(x, dtype=float).ravel()
-        if x.size != len(self.outs):
-            self.report_once("size", f"input 'in' has {x.size} elements, "
-                             f"NumberOfDoublesInVector is {len(self.outs)}; nothing written")
-            return
-        for value, port in zip(x, self.outs):
-            if np.isfinite(value):
-                port.write(Float64(float(value)))
-            else:
-                self.report_once(f"nan:{port.name}", f"element for {port.name} is {value}; "
-                                 "not written")
+        for value, port in zip(conform(self, "in", x, len(self.outs)).tolist(), self.outs):
+            port.write(Float64(value))

@@ -4,19 +4,24 @@ from __future__ import annotations
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
-from deployer.core.types import all_finite
+from deployer.core.samples import conform
 
 
 @component("ROS::JointStateToDoubles")
 class JointStateToDoubles(TaskContext):
     """Split a JointState into three vectors of ``vector_size`` doubles.
 
-    A field left empty (ROS senders often fill only ``position``) is not written; a field
-    of another length, or with NaN/inf, is not written either and is logged once, so the
-    readers keep the last good value.
+    A field left empty (ROS senders often fill only ``position``) carries nothing and is
+    not written, like a port without data.
+
+    Bad data: each non-empty field follows the library's rule for sizes (missing elements
+    read as 0, extra ones are ignored, reported once); NaN and inf are written as they
+    came, so whatever reads them sees the fault; a field that is not a vector of numbers
+    writes NaN (reported once). A sample without the JointState fields writes nothing and
+    is reported once.
     """
 
-    vector_size = Property("int", 1, "number of joints", unit="-")
+    vector_size = Property("int", 1, "number of joints", unit="-", min=1, structural=True)
 
     in_ = Input("sensor_msgs/JointState", name="in", event=True, doc="joint state from ROS")
     pos_out = Output("doubles", size="vector_size", doc="positions (rad or m)")
@@ -24,8 +29,6 @@ class JointStateToDoubles(TaskContext):
     eff_out = Output("doubles", size="vector_size", doc="efforts (Nm or N)")
 
     def start_hook(self) -> bool:
-        self.require(self.vector_size >= 1,
-                     f"{self.name}: property vector_size must be >= 1, got {self.vector_size}")
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")
         return True
 
@@ -33,28 +36,23 @@ class JointStateToDoubles(TaskContext):
         status, msg = self.in_.read()
         if status != NewData:
             return
+        if not all(hasattr(msg, f) for f in ("position", "velocity", "effort")):
+            self.report_once("type", f"input in received a {type(msg).__name__}, not a JointState; "
+                             "nothing written")
+            return
         # one statement per port, so the fused schedule inlines the writes
-        values = self._field(msg, "position")
+        values = self._field(msg.position, "position")
         if values is not None:
-            self.pos_out.write(values.copy())
-        values = self._field(msg, "velocity")
+            self.pos_out.write(values)
+        values = self._field(msg.velocity, "velocity")
         if values is not None:
-            self.vel_out.write(values.copy())
-        values = self._field(msg, "effort")
+            self.vel_out.write(values)
+        values = self._field(msg.effort, "effort")
         if values is not None:
-            self.eff_out.write(values.copy())
+            self.eff_out.write(values)
 
-    def _field(self, msg: object, field: str) -> np.ndarray | None:
-        """The field as doubles if it is to be written: not empty, vector_size finite values."""
-        values = np.asarray(getattr(msg, field, []), dtype=float).ravel()
-        if values.size == 0:
+    def _field(self, values: object, field: str) -> np.ndarray | None:
+        """The field as ``vector_size`` doubles (the library's rule), None if it is empty."""
+        if hasattr(values, "__len__") and len(values) == 0:  # type: ignore[arg-type]
             return None
-        if values.size != self.vector_size:
-            self.report_once(f"size:{field}", f"JointState.{field} has {values.size} "
-                             f"entries, vector_size is {self.vector_size}; not written")
-            return None
-        if not all_finite(values):
-            self.report_once(f"nan:{field}", f"JointState.{field} {values.tolist()} is "
-                             "not finite; not written")
-            return None
-        return values
+        return conform(self, f"in.{field}", values, self.vector_size)

@@ -3,11 +3,9 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import Odometry, Pose, Quaternion, Twist, Vector3
-from deployer.core.types import all_finite
+from deployer.core.samples import conform
 
 
 @component("ROS::PublishOdometry")
@@ -20,6 +18,12 @@ class PublishOdometry(TaskContext):
     the mid-step heading into the odometry frame. The pose starts at zero at start and
     on ``reset`` (true); the twist is the robot-frame velocity, d(pos)/dt on the engine
     clock.
+
+    Bad data: ``pos`` follows the library's rule for sizes (missing elements read as 0,
+    extra ones are ignored, reported once). A sample with a NaN or inf element (or not a
+    vector of numbers) publishes an invalid Odometry, every pose and twist value NaN
+    (reported once), and the pose integration does not take it in: the next good sample
+    continues from the last good one.
     """
 
     base_link_frame = Property("string", "base_link", "child frame of the odometry (the robot)")
@@ -53,14 +57,14 @@ class PublishOdometry(TaskContext):
         status, p = self.pos.read()
         if status != NewData:
             return
-        p = np.asarray(p, dtype=float)
-        if p.shape != (3,) or not all_finite(p):
-            # the pose holds; the next good sample continues from the last good one
-            self.report_once("pos", f"pos {p.tolist()} is not 3 finite values; ignored")
-            return
         # On floats: numpy's element-wise - and / on 3 entries give the same bits as
         # Python's float operations, at a microsecond a call.
-        p = p.tolist()
+        p = conform(self, "pos", p, 3).tolist()
+        if not (math.isfinite(p[0]) and math.isfinite(p[1]) and math.isfinite(p[2])):
+            self.report_once("pos", f"pos {p} is not 3 finite values: the odometry written is NaN, "
+                             "the pose continues from the last good sample")
+            self.odom.write(self._invalid())
+            return
         now = self.time()
         if self._prev is not None:
             px, py, pphi = self._prev
@@ -83,3 +87,10 @@ class PublishOdometry(TaskContext):
             self.odom_frame, self.base_link_frame, now,
             Pose(Vector3(self.x, self.y, 0.0), Quaternion(0.0, 0.0, math.sin(half), math.cos(half))),
             Twist(Vector3(vx, vy, 0.0), Vector3(0.0, 0.0, wz))))
+
+    def _invalid(self) -> Odometry:
+        """An Odometry whose every pose and twist value is NaN (frames and stamp as ever)."""
+        nan = math.nan
+        return Odometry(self.odom_frame, self.base_link_frame, self.time(),
+                        Pose(Vector3(nan, nan, nan), Quaternion(nan, nan, nan, nan)),
+                        Twist(Vector3(nan, nan, nan), Vector3(nan, nan, nan)))

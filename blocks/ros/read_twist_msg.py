@@ -3,17 +3,24 @@ from __future__ import annotations
 
 import logging
 import math
+from typing import Any
 
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
-from deployer.core.types import all_finite
 
 
 log = logging.getLogger("deployer")
 
 #: Reads per update at most, so a flooded BUFFER connection cannot stall the tick.
 MAX_READS = 1000
+
+
+def _three_axes(comp: Any, v: np.ndarray) -> str | None:
+    """Rule of max_vel and max_acc: one limit per axis (vx, vy, wz)."""
+    if len(v) == 3:
+        return None
+    return f"needs 3 entries (vx, vy, wz), got {len(v)}: {v.tolist()}"
 
 
 @component("ROS::ReadTwistMsg")
@@ -25,15 +32,27 @@ class ReadTwistMsg(TaskContext):
     command came for ``max_interval`` (engine clock). After start and after such a
     timeout the first command it follows must have every component at most
     ``max_start_vel``: a stale or runaway high-level command does not start the base.
-    NaN/inf commands are ignored. Needs a periodic activity.
+    Needs a periodic activity.
+
+    Every limit must be finite and > 0 (max_vel and max_acc with 3 entries): start
+    refuses otherwise, and so does a write while running, which keeps the old limit.
+    Valid writes while running take effect at the next period.
+
+    Bad data: a command with a NaN or inf component, or a sample that is not a Twist, is
+    a command, not a measurement: it is ignored (reported once) and the last valid
+    command stays the target. The output is still written every period, and an ignored
+    command does not keep the stream alive: without a valid one for ``max_interval`` the
+    target goes to zero.
     """
 
     max_start_vel = Property("double", 0.0, "largest |vx|, |vy|, |wz| of the first command followed "
-                             "after start or after a timeout", unit="m/s (rad/s for wz)")
-    max_vel = Property("array", [], "velocity limits (vx, vy, wz)", unit="m/s, m/s, rad/s")
-    max_acc = Property("array", [], "acceleration limits (vx, vy, wz)", unit="m/s^2, m/s^2, rad/s^2")
+                             "after start or after a timeout", unit="m/s (rad/s for wz)", positive=True)
+    max_vel = Property("array", [], "velocity limits (vx, vy, wz)", unit="m/s, m/s, rad/s",
+                       positive=True, check=_three_axes)
+    max_acc = Property("array", [], "acceleration limits (vx, vy, wz)", unit="m/s^2, m/s^2, rad/s^2",
+                       positive=True, check=_three_axes)
     max_interval = Property("double", 0.0, "time without a command after which the target is zero",
-                            unit="s")
+                            unit="s", positive=True)
 
     cmd_vel = Input("geometry_msgs/Twist", event=True, doc="velocity command (linear.x, linear.y, angular.z)")
     out = Output("doubles", size=3, doc="reference [vx, vy, wz] (m/s, m/s, rad/s)")
@@ -53,17 +72,8 @@ class ReadTwistMsg(TaskContext):
 
     # -- lifecycle -----------------------------------------------------------------------
     def start_hook(self) -> bool:
+        # the core has checked the limits' rules
         n = self.name
-        for prop in ("max_vel", "max_acc"):
-            v = getattr(self, prop)
-            self.require(len(v) == 3, f"{n}: property {prop} needs 3 entries (vx, vy, wz), got {len(v)}: "
-                         f"{v.tolist()}")
-            self.require(bool(np.all(np.isfinite(v)) and np.all(v > 0)),
-                         f"{n}: property {prop} must be finite and > 0, got {v.tolist()}")
-        self.require(math.isfinite(self.max_start_vel) and self.max_start_vel > 0,
-                     f"{n}: property max_start_vel must be > 0, got {self.max_start_vel}")
-        self.require(math.isfinite(self.max_interval) and self.max_interval > 0,
-                     f"{n}: property max_interval must be > 0 s, got {self.max_interval}")
         self.require(self.cmd_vel.connected(), f"{n}: input port 'cmd_vel' is not connected")
         self.require(self.period() > 0,
                      f"{n}: needs a periodic activity (got period {self.period()} s): it ramps the "
@@ -80,49 +90,42 @@ class ReadTwistMsg(TaskContext):
         self.out_acc.write(np.zeros(3))
 
     # -- commands ------------------------------------------------------------------------
-    def _command(self, msg: object) -> list[float] | np.ndarray | None:
-        """[vx, vy, wz] of a Twist: a list of floats when its fields are floats (numpy
-        costs a microsecond a call on 3 entries), else converted by numpy as ever."""
+    def _command(self, msg: object) -> list[float] | None:
+        """[vx, vy, wz] of a Twist as floats, or None (reported once) when it is no valid
+        command."""
         try:
-            v = [msg.linear.x, msg.linear.y, msg.angular.z]  # type: ignore[attr-defined]
+            lin, ang = msg.linear, msg.angular  # type: ignore[attr-defined]
+            v = [lin.x, lin.y, ang.z]
             if not (type(v[0]) is float and type(v[1]) is float and type(v[2]) is float):
-                v = np.array(v, dtype=float)
-                if v.shape == (3,):
-                    v = v.tolist()
+                v = [float(x) for x in v]  # other number types give their float values
         except (AttributeError, TypeError, ValueError):
-            self.report_once("type", f"cmd_vel sample {msg!r} is not a Twist; ignored")
+            self.report_once("type", f"cmd_vel sample {msg!r} is not a Twist; ignored, the last valid "
+                             "command stays the target", logging.ERROR)
             return None
-        if not (all(map(math.isfinite, v)) if type(v) is list else all_finite(v)):
-            self.report_once("nan", f"cmd_vel command {v if type(v) is list else v.tolist()} is not "
-                             "finite; ignored")
+        if not all(map(math.isfinite, v)):
+            self.report_once("nan", f"cmd_vel command {v} is not finite; ignored, the last valid "
+                             "command stays the target")
             return None
         return v
 
-    def _accept(self, v: list[float] | np.ndarray, now: float) -> None:
-        fast = type(v) is list  # else an array of another shape (fields that were sequences)
-        if not self.following and ((max(abs(v[0]), abs(v[1]), abs(v[2])) if fast else np.abs(v).max())
-                                   > self.max_start_vel):
+    def _accept(self, v: list[float], now: float) -> None:
+        if not self.following and max(abs(v[0]), abs(v[1]), abs(v[2])) > self.max_start_vel:
             if not self._refusing:
                 log.warning("%s: refusing to start at cmd_vel %s: above max_start_vel %g; waiting for a "
-                            "smaller command", self.name, v if fast else v.tolist(), self.max_start_vel)
+                            "smaller command", self.name, v, self.max_start_vel)
                 self._refusing = True
             return
         self._refusing = False
         self.following = True
         self._last_cmd_t = now
-        m = self.max_vel
-        if fast and type(m) is np.ndarray and m.dtype == np.float64 and m.shape == (3,):
-            # v.clip(-m, m) on floats, as numpy's clip does it: max(v, lo) then min(., hi),
-            # each keeping the bound on a tie and a NaN operand (the same bits, signed
-            # zeros included)
-            target = []
-            for x, hi in zip(v, m.tolist()):
-                lo = -hi
-                x = x if (x != x or x > lo) else lo
-                target.append(x if (x != x or x < hi) else hi)
-            self.target = np.array(target)
-        else:
-            self.target = np.asarray(v).clip(-m, m)
+        # v.clip(-m, m) on floats, as numpy's clip does it: max(v, lo) then min(., hi),
+        # each keeping the bound on a tie (the same bits, signed zeros included)
+        target = []
+        for x, hi in zip(v, self.max_vel.tolist()):
+            lo = -hi
+            x = x if x > lo else lo
+            target.append(x if x < hi else hi)
+        self.target = np.array(target)
 
     def update_hook(self) -> None:
         now = self.time()
@@ -139,9 +142,9 @@ class ReadTwistMsg(TaskContext):
             log.info("%s: no cmd_vel for %g s: reference to zero", self.name, self.max_interval)
             self.following = False
             self.target = np.zeros(3)
-        if dt > 0 and self.max_acc.shape == self.max_vel.shape == self.target.shape == self.velocity.shape == (3,):
-            # the branch below on floats (numpy costs microseconds a call on 3 entries);
-            # both limits are positive (configure checks), so clipping has no ties at zero
+        if dt > 0:
+            # on floats (numpy costs microseconds a call on 3 entries); both limits are
+            # positive (their rules), so clipping has no ties at zero
             new_l, acc_l = [], []
             for t, v, a, m in zip(self.target.tolist(), self.velocity.tolist(),
                                   self.max_acc.tolist(), self.max_vel.tolist()):
@@ -152,13 +155,6 @@ class ReadTwistMsg(TaskContext):
                 new_l.append(w)
                 acc_l.append((w - v) / dt)
             new, acc = np.array(new_l), np.array(acc_l)
-        elif dt > 0:
-            step = self.max_acc * dt
-            diff = self.target - self.velocity
-            # land exactly on the target (zero above all) once it is within one step
-            new = np.where(np.abs(diff) <= step, self.target, self.velocity + diff.clip(-step, step))
-            new = new.clip(-self.max_vel, self.max_vel)
-            acc = (new - self.velocity) / dt
         else:  # a second update within the same instant: nothing to integrate
             new, acc = self.velocity.copy(), np.zeros(3)
         self.velocity = new

@@ -23,13 +23,20 @@ class RosDiagnostics(TaskContext):
 
     The status is named ``statusname``; the keys are the ``vecname<i>`` / ``boolname<j>``
     properties (made at configure); the values are text: vectors as space-separated
-    numbers, flags as ``true``/``false``, an input that delivered nothing as ``no data``. The level is OK (0), or STALE (3) while any
-    input has delivered nothing. Give it a periodic activity (1 Hz is plenty).
+    numbers, flags as ``true``/``false``, an input that delivered nothing as ``no data``.
+    The level is OK (0), or STALE (3) while any input has delivered nothing. Give it a
+    periodic activity (1 Hz is plenty).
+
+    Bad data: a vector is shown as it came, NaN and inf included (its size is whatever
+    arrived: the status reports, it computes nothing); a sample that is not a vector of
+    numbers shows as ``unreadable <type>`` and sets the level to ERROR (2).
     """
 
     statusname = Property("string", "", "name of the DiagnosticStatus")
-    NumberOfVectorPorts = Property("int", 0, "number of doubles inputs vec1..", unit="-")
-    NumberOfBoolPorts = Property("int", 0, "number of bool inputs bool1..", unit="-")
+    NumberOfVectorPorts = Property("int", 0, "number of doubles inputs vec1..", unit="-", min=0,
+                                   max=MAX_PORTS, structural=True)
+    NumberOfBoolPorts = Property("int", 0, "number of bool inputs bool1..", unit="-", min=0,
+                                 max=MAX_PORTS, structural=True)
 
     diagnostics = Output("diagnostic_msgs/DiagnosticArray", doc="one status with a value per input")
 
@@ -39,10 +46,6 @@ class RosDiagnostics(TaskContext):
         self.bool_ports: list = []
 
     def configure_hook(self) -> bool:
-        for prop in ("NumberOfVectorPorts", "NumberOfBoolPorts"):
-            n = getattr(self, prop)
-            self.require(0 <= n <= MAX_PORTS,
-                         f"{self.name}: property {prop} must be in 0..{MAX_PORTS}, got {n}")
         if (len(self.vec_ports), len(self.bool_ports)) != (self.NumberOfVectorPorts, self.NumberOfBoolPorts):
             self._remove_dynamic()  # a re-configure with the same counts keeps names and connections
             for i in range(1, self.NumberOfVectorPorts + 1):
@@ -74,14 +77,22 @@ class RosDiagnostics(TaskContext):
     def update_hook(self) -> None:
         values: list[KeyValue] = []
         stale: list[str] = []
+        unreadable: list[str] = []
         for i, port in enumerate(self.vec_ports, start=1):
             key = getattr(self, f"vecname{i}")
             status, v = port.read()
             if status == NoData:
                 stale.append(key)
                 values.append(KeyValue(key, "no data"))
-            else:
-                values.append(KeyValue(key, " ".join(f"{x:.6g}" for x in np.asarray(v, dtype=float).ravel())))
+                continue
+            try:
+                text = " ".join(f"{x:.6g}" for x in np.asarray(v, dtype=float).ravel())
+            except (TypeError, ValueError):
+                unreadable.append(key)
+                text = f"unreadable {type(v).__name__}"
+                self.report_once(f"{port.name}:type", f"input {port.name} received a "
+                                 f"{type(v).__name__}, not a vector of doubles", logging.ERROR)
+            values.append(KeyValue(key, text))
         for i, port in enumerate(self.bool_ports, start=1):
             key = getattr(self, f"boolname{i}")
             status, b = port.read()
@@ -90,7 +101,12 @@ class RosDiagnostics(TaskContext):
                 values.append(KeyValue(key, "no data"))
             else:
                 values.append(KeyValue(key, "true" if b else "false"))
-        level, message = (STALE, "no data from " + ", ".join(stale)) if stale else (OK, "OK")
+        if unreadable:
+            level, message = ERROR, "unreadable data from " + ", ".join(unreadable)
+        elif stale:
+            level, message = STALE, "no data from " + ", ".join(stale)
+        else:
+            level, message = OK, "OK"
         status_msg = DiagnosticStatus(level=level, name=self.statusname or self.name, message=message,
                                       hardware_id=self.name, values=values)
         self.diagnostics.write(DiagnosticArray(status=[status_msg], stamp=self.time()))

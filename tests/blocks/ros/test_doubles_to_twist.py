@@ -19,15 +19,25 @@ def test_packs_vx_vy_wz():
     assert (t.angular.x, t.angular.y, t.angular.z) == (0.0, 0.0, 1.5)
 
 
-def test_bad_samples_write_nothing_and_log_once(caplog):
+def test_bad_samples_give_a_twist_of_what_came_said_once(caplog):
+    """NaN goes into the Twist (a ReadTwistMsg downstream ignores such a command); a
+    short vector's missing elements read as 0; an unreadable sample gives NaN."""
     h = Harness(DoublesToTwist)
     with caplog.at_level(logging.WARNING, logger="deployer"):
         h.feed("in", np.array([math.nan, 0.0, 0.0]))
         h.step()
         h.feed("in", np.array([1.0, 2.0]))
         h.step()
-    assert h.outputs("out") == []
-    assert len([r for r in caplog.records if "uut" in r.getMessage()]) == 1
+        h.feed("in", {"not": "a vector"})
+        h.step()
+    first, short, junk = h.outputs("out")
+    assert math.isnan(first.linear.x) and first.linear.y == 0.0
+    assert (short.linear.x, short.linear.y, short.angular.z) == (1.0, 2.0, 0.0)
+    assert all(math.isnan(v) for v in (junk.linear.x, junk.linear.y, junk.angular.z))
+    msgs = [r.getMessage() for r in caplog.records if "uut" in r.getMessage()]
+    assert len(msgs) == 2
+    assert msgs[0].startswith("uut: input in received 2 values where 3 are expected: the missing")
+    assert msgs[1].startswith("uut: input in received a dict, not 3 doubles: it reads as NaN")
 
 
 def test_start_needs_in_connected():

@@ -69,16 +69,36 @@ def test_reset_sets_the_pose_back_to_zero():
     assert h.output("odom").pose.position.x == pytest.approx(0.1)
 
 
-def test_nan_sample_is_skipped_and_the_pose_continues():
+def test_a_nan_sample_publishes_an_invalid_odometry_and_the_pose_continues(caplog):
+    """Never silent: the bad sample gives an Odometry of NaN (said once); the
+    integration does not take it in, so the next good sample continues the pose."""
     h = Harness(PublishOdometry)
     h.feed("pos", np.zeros(3))
     h.step()
-    h.feed("pos", np.array([math.nan, 0.0, 0.0]))
-    h.step()
+    for bad in ([math.nan, 0.0, 0.0], [0.1, 0.0, math.inf]):
+        h.feed("pos", np.array(bad))
+        h.step()
+        o = h.output("odom")
+        assert math.isnan(o.pose.position.x) and math.isnan(o.pose.orientation.w)
+        assert math.isnan(o.twist.linear.x) and math.isnan(o.twist.angular.z)
+        assert o.frame_id == "odom" and o.stamp == pytest.approx(h.engine.now() - DT)
     h.feed("pos", np.array([0.2, 0.0, 0.0]))
     h.step()
-    assert len(h.outputs("odom")) == 2
+    assert len(h.outputs("odom")) == 4
     assert h.output("odom").pose.position.x == pytest.approx(0.2)
+    assert sum("pos" in r.getMessage() and "not 3 finite" in r.getMessage() for r in caplog.records) == 1
+
+
+def test_a_short_sample_reads_zeros(caplog):
+    h = Harness(PublishOdometry)
+    h.feed("pos", np.zeros(3))
+    h.step()
+    h.feed("pos", np.array([0.3, 0.1]))  # phi reads 0
+    h.step()
+    o = h.output("odom")
+    assert (o.pose.position.x, o.pose.position.y, yaw(o)) == pytest.approx((0.3, 0.1, 0.0))
+    assert any(r.getMessage().startswith("uut: input pos received 2 values where 3 are expected")
+               for r in caplog.records)
 
 
 def test_start_needs_pos_connected():

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from blocks.ros.read_twist_msg import ReadTwistMsg
 from deployer.core import ConnPolicy, State, connect
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import Twist, Vector3
 from harness import Harness
 
@@ -156,17 +157,18 @@ def test_stop_writes_zero():
     np.testing.assert_array_equal(h.output("out_acc"), [0.0, 0.0, 0.0])
 
 
-@pytest.mark.parametrize("props, words", [
-    ({"max_vel": [1.8, 1.0]}, ["uut", "max_vel", "3 entries", "[1.8, 1.0]"]),
-    ({"max_acc": [0.7, -0.7, 2.0]}, ["uut", "max_acc", "> 0", "-0.7"]),
-    ({"max_interval": 0.0}, ["uut", "max_interval", "0.0"]),
-    ({"max_start_vel": -1.0}, ["uut", "max_start_vel", "-1.0"]),
+@pytest.mark.parametrize("props, text", [
+    ({"max_vel": [1.8, 1.0]}, "uut: property max_vel needs 3 entries (vx, vy, wz), got 2: [1.8, 1.0]"),
+    ({"max_acc": [0.7, -0.7, 2.0]}, "uut: property max_acc[1] = -0.7 must be positive"),
+    ({"max_acc": [0.7, math.inf, 2.0]}, "uut: property max_acc[1] = inf is not a finite number"),
+    ({"max_interval": 0.0}, "uut: property max_interval = 0 must be positive"),
+    ({"max_start_vel": -1.0}, "uut: property max_start_vel = -1 must be positive"),
+    ({"max_start_vel": math.nan}, "uut: property max_start_vel = nan is not a finite number"),
 ])
-def test_bad_properties_refuse_start(props, words):
+def test_bad_properties_refuse_start(props, text):
     h = make(props)
-    assert not h.started and h.comp.state == State.Stopped
-    for w in words:
-        assert w in h.comp.last_error
+    assert h.configured and not h.started and h.comp.state == State.Stopped
+    assert h.comp.last_error == text
 
 
 def test_start_needs_a_periodic_activity():
@@ -224,12 +226,10 @@ def test_output_stays_within_limits_for_any_input_stream(events, start_vel, acc_
 SPECIAL = [0.0, -0.0, 1.0, -1.0, 1.8, -1.8, 5e-324, 1e300, -1e300]
 
 
-@pytest.mark.parametrize("m", [[1.8, 1.0, 3.0], [0.0, -0.0, 0.0], [-0.0, 0.5, math.nan],
-                               [math.inf, -1.0, 5e-324]])
+@pytest.mark.parametrize("m", [[1.8, 1.0, 3.0], [5e-324, 0.5, 1e300]])
 def test_the_target_is_numpys_clip_bit_for_bit(m):
-    """The target is the command clipped to max_vel: the same bits as numpy's
-    ``v.clip(-max_vel, max_vel)``, signed zeros, NaN bounds and crossed bounds (a limit
-    set to zero or below while running) included."""
+    """The target is the command clipped to max_vel (written while running): the same
+    bits as numpy's ``v.clip(-max_vel, max_vel)``, signed zeros included."""
     h = make({"max_start_vel": 1e308})
     h.comp.property("max_vel").set(m)
     for v in itertools.product(SPECIAL, repeat=3):
@@ -237,6 +237,48 @@ def test_the_target_is_numpys_clip_bit_for_bit(m):
         h.step()
         expected = np.array(v).clip(-np.array(m), np.array(m))
         assert h.comp.target.dtype == expected.dtype and h.comp.target.tobytes() == expected.tobytes(), v
+
+
+@pytest.mark.parametrize("prop, bad, text", [
+    ("max_vel", [-0.0, 0.5, math.nan], "max_vel[0] = -0 must be positive"),
+    ("max_vel", [1.8, 1.0, math.nan], "max_vel[2] = nan is not a finite number"),
+    ("max_vel", [math.inf, 1.0, 3.0], "max_vel[0] = inf is not a finite number"),
+    ("max_vel", [0.0, 0.0, 0.0], "max_vel[0] = 0 must be positive"),
+    ("max_vel", [1.8, 1.0], "max_vel needs 3 entries (vx, vy, wz), got 2: [1.8, 1.0]"),
+    ("max_acc", [0.7, 0.7, math.nan], "max_acc[2] = nan is not a finite number"),
+    ("max_start_vel", math.inf, "max_start_vel = inf is not a finite number"),
+    ("max_interval", -1.0, "max_interval = -1 must be positive"),
+])
+def test_a_bad_limit_written_while_running_is_refused_and_the_old_one_kept(prop, bad, text):
+    """Issue 14.2: a NaN limit used to be accepted while running and switched the clamp
+    off; now the write fails the statement that made it and the old limit stays."""
+    h = make()
+    old = h.comp.property(prop).get()
+    stays = "[" + ", ".join(f"{x:g}" for x in old) + "]" if np.ndim(old) else repr(old)
+    with pytest.raises(PropertyTypeError) as exc:
+        h.comp.property(prop).set(bad)
+    assert str(exc.value) == f"property uut.{text}: refused while uut runs; it stays {stays}"
+    assert np.array_equal(np.asarray(h.comp.property(prop).get()), np.asarray(old))
+    h.feed("cmd_vel", twist(0.1))  # a small first command starts the stream
+    h.step()
+    for _ in range(60):
+        h.feed("cmd_vel", twist(9.0, -9.0, 9.0))
+        h.step(5)
+    np.testing.assert_array_equal(out(h), [1.8, -1.0, 3.0])  # still clamped by the old limits
+
+
+def test_a_sample_that_is_not_a_twist_is_ignored_reported_once_and_the_output_written(caplog):
+    h = make()
+    h.feed("cmd_vel", twist(0.2))
+    h.step(10)
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        h.feed("cmd_vel", "junk")
+        h.step()
+        h.feed("cmd_vel", Twist(linear=Vector3("x", 0.0, 0.0), angular=Vector3(0.0, 0.0, 0.0)))
+        h.step()
+    assert len(h.outputs("out")) == 12 and out(h)[0] == pytest.approx(0.7 * DT * 12)
+    msgs = [r.getMessage() for r in caplog.records if "is not a Twist" in r.getMessage()]
+    assert len(msgs) == 1 and msgs[0].startswith("uut: cmd_vel sample 'junk' is not a Twist; ignored")
 
 
 def test_fields_of_other_number_types_give_the_reference_of_their_float_values():

@@ -1,8 +1,10 @@
 """ROS::RosDiagnostics: named vectors and flags as one DiagnosticStatus."""
 import numpy as np
+import pytest
 
-from blocks.ros.ros_diagnostics import OK, STALE, RosDiagnostics
+from blocks.ros.ros_diagnostics import ERROR, OK, STALE, RosDiagnostics
 from deployer.core import State
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import DiagnosticArray
 from harness import Harness
 
@@ -61,4 +63,24 @@ def test_cleanup_removes_the_dynamic_interface():
 def test_negative_count_refuses_configure():
     h = Harness(RosDiagnostics, {"NumberOfBoolPorts": -1})
     assert not h.configured and h.comp.state == State.PreOperational
-    assert all(w in h.comp.last_error for w in ("uut", "NumberOfBoolPorts", "-1"))
+    assert h.comp.last_error == "uut: property NumberOfBoolPorts = -1 must be at least 0"
+
+
+def test_the_counts_cannot_change_while_running():
+    h = make()
+    with pytest.raises(PropertyTypeError, match="NumberOfVectorPorts cannot change while uut runs"):
+        h.comp.property("NumberOfVectorPorts").set(3)
+    assert h.comp.NumberOfVectorPorts == 2 and "vec3" not in h.comp.ports
+
+
+def test_nan_is_shown_and_an_unreadable_vector_is_an_error(caplog):
+    h = make()
+    h.feed("vec1", np.array([np.nan, np.inf]))
+    h.feed("vec2", "junk")
+    h.feed("bool1", True)
+    h.step()
+    s = h.output("diagnostics").status[0]
+    assert [kv.value for kv in s.values] == ["nan inf", "unreadable str", "true"]
+    assert s.level == ERROR and s.message == "unreadable data from error"
+    assert any(r.getMessage().startswith("uut: input vec2 received a str, not a vector of doubles")
+               for r in caplog.records)
