@@ -6,6 +6,7 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, Property, TaskContext, component, operation
+from deployer.core.samples import conform
 
 
 @component("Signal::Statistics")
@@ -14,23 +15,29 @@ class Statistics(TaskContext):
     largest magnitude of ``in`` (thesis eq. 2.16: ``||e||_2 = sqrt(sum_k e_k^2)``).
 
     The figures are properties, so a script prints them after ``waitForInterrupt()``.
-    Samples taken before ``skip_time`` (the start transient) are ignored; NaN samples are
-    counted in ``nan_count`` and left out of the figures.
+    Samples taken before ``skip_time`` (the start transient) are ignored. A script may
+    write ``maximum`` (``vector_size`` entries) while running: the largest magnitude goes
+    on from that value; the other figures come from the component's own sums.
+
+    Bad data: ``in`` follows the library's rule for sizes (missing elements read as 0,
+    extra ones are ignored, reported once); a sample with a NaN or inf element, or one
+    that is not a vector of numbers, is counted in ``nan_count`` and left out of the
+    figures (a figure of merit of NaN would hide every good sample).
     """
 
-    vector_size = Property("int", 1, "number of elements")
-    skip_time = Property("double", 0.0, "ignore samples before this time", unit="s")
-    count = Property("int", 0, "samples accumulated")
-    nan_count = Property("int", 0, "samples with a NaN or infinite element")
-    norm2 = Property("array", [], "2-norm over samples, per element", finite=False)
-    rms = Property("array", [], "root mean square, per element", finite=False)
-    mean = Property("array", [], "mean, per element", finite=False)
-    maximum = Property("array", [], "largest magnitude, per element", finite=False)
+    vector_size = Property("int", 1, "number of elements", min=1, structural=True)
+    skip_time = Property("double", 0.0, "ignore samples before this time", unit="s", min=0.0)
+    count = Property("int", 0, "samples accumulated", min=0)
+    nan_count = Property("int", 0, "samples with a NaN or infinite element, or unreadable", min=0)
+    # the figures: vector_size entries each (configure makes them), NaN allowed from outside
+    norm2 = Property("array", [], "2-norm over samples, per element", size="vector_size", finite=False)
+    rms = Property("array", [], "root mean square, per element", size="vector_size", finite=False)
+    mean = Property("array", [], "mean, per element", size="vector_size", finite=False)
+    maximum = Property("array", [], "largest magnitude, per element", size="vector_size", finite=False)
 
     inp = Input("doubles", name="in", event=True, size="vector_size")
 
     def configure_hook(self) -> bool:
-        self.require(self.vector_size > 0, f"{self.name}: vector_size must be positive, got {self.vector_size}")
         self.reset()
         return True
 
@@ -48,30 +55,17 @@ class Statistics(TaskContext):
         status, x = self.inp.read()
         if status != NewData or self.time() < self.skip_time - 1e-12:
             return
-        x = np.asarray(x, dtype=float)
-        xs = x.tolist() if x.shape == (self.vector_size,) else None
-        if xs is None or not all(map(math.isfinite, xs)):  # all_finite(x), on the list
+        xs = conform(self, "in", x, len(self._sum)).tolist()
+        if not all(map(math.isfinite, xs)):
             self.nan_count += 1
             return
         self.count += 1
-        m = self.maximum
-        if not (len(xs) == len(self._sumsq) and type(m) is np.ndarray and m.dtype == np.float64
-                and m.shape == (len(xs),)):
-            # a size changed while running: numpy's broadcasting (or its error), as ever
-            sumsq = np.asarray(self._sumsq) + x * x
-            total = np.asarray(self._sum) + x
-            self._sumsq, self._sum = sumsq.tolist(), total.tolist()
-            self.norm2 = np.sqrt(sumsq)
-            self.rms = self.norm2 / math.sqrt(self.count)
-            self.mean = total / self.count
-            self.maximum = np.maximum(self.maximum, np.abs(x))
-            return
         # element by element in one loop, the same IEEE operations numpy does: s + v*v,
-        # sqrt (math's equals numpy's), / sqrt(count), / count; np.maximum keeps its first
-        # operand when it is larger or NaN, else the second (a tie gives the second)
+        # sqrt (math's equals numpy's), / sqrt(count), / count; np.maximum keeps its
+        # first operand when it is larger or NaN, else the second (a tie gives the second)
         count, sqrt_count = self.count, math.sqrt(self.count)
         sumsq, total, norm2, rms, mean, maximum = [], [], [], [], [], []
-        for q, t, v, mi in zip(self._sumsq, self._sum, xs, m.tolist()):
+        for q, t, v, mi in zip(self._sumsq, self._sum, xs, self.maximum.tolist()):
             q += v * v
             t += v
             r = math.sqrt(q)

@@ -1,7 +1,11 @@
 """Signal::Statistics: the thesis's figures of merit, NaN handling, transient skip."""
+import re
+
 import numpy as np
+import pytest
 
 from blocks.signal.statistics import Statistics
+from deployer.core.errors import PropertyTypeError
 from harness import Harness
 
 
@@ -20,13 +24,18 @@ def test_figures_of_merit_match_numpy():
     np.testing.assert_allclose(c.mean, data.mean(axis=0), rtol=1e-12)
 
 
-def test_nan_and_wrong_size_are_counted_not_accumulated():
+def test_nan_is_counted_not_accumulated_and_sizes_are_data(caplog):
+    """NaN, inf and unreadable samples count in nan_count only; a longer sample's extra
+    elements are ignored and a shorter one's missing elements read as 0, said once."""
     h = Harness(Statistics, {"vector_size": 2})
-    for x in ([1.0, 2.0], [np.nan, 0.0], [1.0, 2.0, 3.0], [1.0, -2.0]):
-        h.feed("in", np.array(x))
+    for x in ([1.0, 2.0], [np.nan, 0.0], [1.0, 2.0, 30.0], [1.0, -2.0], [0.5], [np.inf, 1.0], "junk"):
+        h.feed("in", np.array(x) if not isinstance(x, str) else x)
         h.step()
-    assert h.comp.count == 2 and h.comp.nan_count == 2
+    assert h.comp.count == 4 and h.comp.nan_count == 3
     assert h.comp.maximum.tolist() == [1.0, 2.0]
+    assert h.comp.mean.tolist() == [3.5 / 4, 2.0 / 4]
+    msgs = [r.getMessage() for r in caplog.records if "are expected" in r.getMessage()]
+    assert len(msgs) == 1 and msgs[0].startswith("uut: input in received 3 values where 2 are expected")
 
 
 def test_skip_time_ignores_the_transient():
@@ -40,7 +49,23 @@ def test_skip_time_ignores_the_transient():
 def test_bad_size_refuses_configure():
     h = Harness(Statistics, {"vector_size": 0})
     assert not h.configured
-    assert "vector_size must be positive, got 0" in h.comp.last_error
+    assert h.comp.last_error == "uut: property vector_size = 0 must be at least 1"
+
+
+def test_bad_writes_while_running_are_refused_and_the_old_values_kept():
+    h = Harness(Statistics, {"vector_size": 2})
+    h.feed("in", np.array([1.0, -3.0]))
+    h.step()
+    for prop, bad, text in (("maximum", [5.0], "maximum has 1 entry ([5]), vector_size is 2"),
+                            ("skip_time", np.nan, "skip_time = nan is not a finite number"),
+                            ("skip_time", -1.0, "skip_time = -1 must be at least 0")):
+        with pytest.raises(PropertyTypeError, match=re.escape(f"uut.{text}: refused while uut runs")):
+            h.comp.property(prop).set(bad)
+    with pytest.raises(PropertyTypeError, match="vector_size cannot change while uut runs"):
+        h.comp.property("vector_size").set(3)
+    h.feed("in", np.array([2.0, 1.0]))
+    h.step()
+    assert h.comp.maximum.tolist() == [2.0, 3.0] and h.comp.count == 2 and h.comp.skip_time == 0.0
 
 
 def test_figures_are_numpys_bit_for_bit():
