@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
-from deployer.core.types import all_finite
+from deployer.core.samples import conform
 
 from . import torso_kinematics as tk
 
@@ -45,10 +45,19 @@ class TorsoFeedForward(TaskContext):
 
     Trunk: ``th = acos((l2^2 - 0.1623)/(2*0.079*l2))``, ``F = (2.7955 + 0.47 m_arms) *
     124.19 * cos(q2 + q0 - q1)/sin(th) + 91.9194 + 394.8329 sign(v2)`` N, output
-    ``F * 0.00025156`` V, with q from the spindle references.
+    ``F * 0.00025156`` V, with q from the spindle references. ``mass_arms`` (finite,
+    >= 0) is checked at start and on a write while running, which is used from the next
+    sample.
+
+    Bad data: both inputs follow the library's rule for sizes (missing elements read as
+    0, extra ones are ignored, reported once); a velocity never written counts as 0. A
+    NaN or inf reference or velocity, or a trunk reference outside the lead screw's
+    geometry, makes the trunk's feedforward NaN (reported once): an invalid effort, on
+    which the safety downstream trips, rather than a wild one or a silent zero. The legs'
+    output is 0 whatever comes.
     """
 
-    mass_arms = Property("double", 0.0, "mass of the arms carried by the trunk", unit="kg")
+    mass_arms = Property("double", 0.0, "mass of the arms carried by the trunk", unit="kg", min=0.0)
 
     ref_in = Input("doubles", event=True, size=2, doc="spindle length references [l1, l2] (m)")
     vel_in = Input("doubles", size=2, doc="spindle velocity references [v1, v2] (m/s); zero if "
@@ -56,8 +65,6 @@ class TorsoFeedForward(TaskContext):
     ffw_out = Output("doubles", size=2, doc="feedforward [legs, trunk] (V)")
 
     def start_hook(self) -> bool:
-        self.require(math.isfinite(self.mass_arms) and self.mass_arms >= 0.0,
-                     f"{self.name}: property mass_arms must be a finite mass >= 0 kg, got {self.mass_arms}")
         self.require(self.ref_in.connected(), f"{self.name}: input port 'ref_in' is not connected")
         return True
 
@@ -68,28 +75,19 @@ class TorsoFeedForward(TaskContext):
         status, ref = self.ref_in.read()
         if status != NewData:
             return
-        ref = np.asarray(ref, dtype=float)
+        l1, l2 = conform(self, "ref_in", ref, 2).tolist()
         v2 = 0.0
         vstatus, vel = self.vel_in.read()
         if vstatus != NoData:
-            vel = np.asarray(vel, dtype=float)
-            if vel.shape == (2,) and all_finite(vel):
-                v2 = float(vel[1])
-            else:
-                self.report_once("vel", f"vel_in {vel.tolist()} is not 2 finite values; "
-                                 "friction compensation uses v = 0")
-        # Bad references give no feedforward rather than a wild one: the feedback loop
-        # (and its safety) still holds the torso.
-        if ref.shape != (2,) or not all_finite(ref):
-            self.report_once("ref", f"ref_in {ref.tolist()} is not 2 finite spindle "
-                             "lengths; writing zero feedforward")
-            self.ffw_out.write(np.zeros(2))
+            v2 = conform(self, "vel_in", vel, 2).tolist()[1]
+        if not (math.isfinite(l1) and math.isfinite(l2) and math.isfinite(v2)):
+            # an inf must not pass: the formulas would clip it to a valid-looking angle
+            self.report_once("nan", f"ref_in [{l1}, {l2}] or vel_in v2 = {v2} is not finite; the "
+                             "trunk feedforward is NaN")
+            self.ffw_out.write(np.array([0.0, math.nan]))
             return
-        l1, l2 = ref.tolist()
         force = trunk_force(l1, l2, v2, self.mass_arms)
         if not math.isfinite(force):
-            self.report_once("geom", f"trunk spindle reference {ref[1]:.6g} m is outside "
-                             "the lead screw's geometry; writing zero feedforward")
-            self.ffw_out.write(np.zeros(2))
-            return
+            self.report_once("geom", f"trunk spindle reference {l2:.6g} m is outside the lead "
+                             "screw's geometry; the trunk feedforward is NaN")
         self.ffw_out.write(np.array([0.0, force * FORCE_TO_VOLT]))

@@ -1,11 +1,13 @@
 """SERGIOCUSTOM::ConversionSpindleAngle: joint angles <-> spindle lengths."""
 import logging
 import math
+import re
 
 import numpy as np
 import pytest
 
 from deployer.core import Activity, Engine, TaskContext, connect
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import JointState
 from harness import Harness
 from sergio.custom.conversion_spindle_angle import ConversionSpindleAngle
@@ -94,7 +96,9 @@ def test_out_joints_only_when_asked_and_needs_three_names():
     assert all(w in h.comp.last_error for w in ("uut", "JointNames", "['a', 'b']"))
 
 
-def test_bad_samples_hold_the_last_output(caplog):
+def test_a_bad_element_makes_the_outputs_that_depend_on_it_nan(caplog):
+    """Never silent, and never a valid-looking end position: NaN or inf gives NaN where
+    the output depends on it (said once); the other outputs are computed."""
     h = Harness(ConversionSpindleAngle, {"spindle_to_angle": True})
     h.feed("in", np.array([0.30, 0.40]))
     h.step()
@@ -102,10 +106,45 @@ def test_bad_samples_hold_the_last_output(caplog):
     with caplog.at_level(logging.WARNING, logger="deployer"):
         h.feed("in", np.array([math.nan, 0.40]))
         h.step()
-        h.feed("in", np.array([0.3, 0.4, 0.5]))
+        q = h.output("out")
+        assert np.isnan(q[:2]).all() and q[2] == good[2]
+        h.feed("in", np.array([0.30, math.inf]))
         h.step()
-    assert h.output("out") is good and len(h.outputs("out")) == 1
-    assert len(caplog.records) == 2
+        q = h.output("out")
+        assert q[:2].tolist() == good[:2].tolist() and np.isnan(q[2])
+    msgs = [r.getMessage() for r in caplog.records]
+    assert msgs == ["uut: input in[0] = nan: not a finite number; the outputs that depend on it are NaN "
+                    "(reported once until the next start)"]
+    h = Harness(ConversionSpindleAngle)  # angles to lengths: q0 -> l1, q2 -> l2
+    h.feed("in", np.array([0.5, math.nan, -math.inf]))
+    h.step()
+    out = h.output("out")
+    assert out[0] == pytest.approx(by_hand_lengths(0.5, 1.4)[0], rel=1e-12) and np.isnan(out[1])
+
+
+def test_sizes_are_data_missing_elements_read_as_zero_extra_ones_are_ignored(caplog):
+    h = Harness(ConversionSpindleAngle, {"spindle_to_angle": True})
+    with caplog.at_level(logging.WARNING, logger="deployer"):
+        h.feed("in", np.array([0.30, 0.40, 0.50]))
+        h.step()
+    expected = h.output("out")
+    h2 = Harness(ConversionSpindleAngle, {"spindle_to_angle": True}, name="ref")
+    h2.feed("in", np.array([0.30, 0.40]))
+    h2.step()
+    assert h2.output("out").tolist() == expected.tolist()
+    assert any(r.getMessage().startswith("uut: input in received 3 values where 2 are expected")
+               for r in caplog.records)
+
+
+def test_joint_names_are_checked_on_a_write_while_running_and_the_mode_cannot_change():
+    h = Harness(ConversionSpindleAngle, {"output_joint_states": True, "JointNames": NAMES})
+    with pytest.raises(PropertyTypeError, match=re.escape(
+            "uut.JointNames needs 3 names (ankle, knee, hip) for out_joints, got 2: ['a', 'b']: "
+            "refused while uut runs")):
+        h.comp.property("JointNames").set(["a", "b"])
+    assert h.comp.JointNames == NAMES
+    with pytest.raises(PropertyTypeError, match="spindle_to_angle cannot change while uut runs"):
+        h.comp.property("spindle_to_angle").set(True)
 
 
 def test_lengths_outside_the_geometry_give_limit_angles():

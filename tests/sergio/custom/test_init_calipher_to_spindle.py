@@ -3,7 +3,9 @@ import logging
 import math
 
 import numpy as np
+import pytest
 
+from deployer.core.errors import PropertyTypeError
 from deployer.core.msgs import AnalogMsg, Bool
 from harness import Harness
 from sergio.custom.init_calipher_to_spindle import InitCalipherToSpindle
@@ -71,16 +73,48 @@ def test_a_restart_initialises_again():
     assert len(h.outputs("out_reset")) == 2
 
 
-def test_impossible_readings_do_not_initialise(caplog):
+def test_impossible_readings_do_not_initialise_and_write_nan(caplog):
+    """A reading that cannot give the torso's position: NaN on out (never silent), no
+    out_reset, out_safe stays false. A missing reading is not read as 0 here."""
     h = make()
     with caplog.at_level(logging.WARNING, logger="deployer"):
         for values in ([0.3, 0.5], [0.3, 0.5], [math.nan, 0.5], [0.5]):
             h.feed("in_calipher", AnalogMsg(values=np.array(values)))
             h.step()
-    assert h.outputs("out_reset") == [] and h.outputs("out") == []
+        h.feed("in_calipher", 0.5)  # not an AnalogMsg
+        h.step()
+    assert h.outputs("out_reset") == []
+    assert len(h.outputs("out")) == 5 and all(np.isnan(o).all() and len(o) == 2 for o in h.outputs("out"))
     assert all(not b.data for b in h.outputs("out_safe"))
     msgs = [r.getMessage() for r in caplog.records]
-    assert len(msgs) == 2 and all("uut" in m and "not initialised" in m for m in msgs)
+    assert len(msgs) == 3 and all("uut" in m and "not initialised" in m for m in msgs)
+    assert "in_calipher carries [nan, 0.5], expected 2 finite readings" in msgs[1]
+    assert "in_calipher received a float, not an AnalogMsg" in msgs[2]
+    h.feed("in_calipher", readings(0.5, 1.7))  # a good reading still initialises
+    h.step()
+    assert len(h.outputs("out_reset")) == 1 and h.output("out_safe") == Bool(True)
+
+
+def test_extra_readings_are_ignored_said_once(caplog):
+    h = make()
+    msg = readings(0.6, 1.7)
+    h.feed("in_calipher", AnalogMsg(values=np.append(msg.values, 0.3)))
+    h.step()
+    np.testing.assert_allclose(h.output("out"), lengths(0.6, 1.7), rtol=1e-9)
+    assert any(r.getMessage().startswith("uut: input in_calipher.values received 3 values where 2 are "
+                                         "expected: the extra elements are ignored") for r in caplog.records)
+
+
+def test_a_bad_offset_written_while_running_is_refused_and_the_old_one_kept():
+    h = make()
+    for bad, words in (([0.1], "offset_caliphers needs 2 offsets (trunk, leg) in m, got 1: [0.1]"),
+                       ([math.nan, 0.1], "offset_caliphers[0] = nan is not a finite number")):
+        with pytest.raises(PropertyTypeError) as exc:
+            h.comp.property("offset_caliphers").set(bad)
+        assert words in str(exc.value) and "refused while uut runs; it stays [-0.22986, -0.22312]" in str(exc.value)
+    h.feed("in_calipher", readings(0.6, 1.7))
+    h.step()
+    np.testing.assert_allclose(h.output("out"), lengths(0.6, 1.7), rtol=1e-9)
 
 
 def test_bad_offsets_and_missing_input_refuse_start():

@@ -1,6 +1,7 @@
 """SERGIOCUSTOM::TorsoFeedForward: trunk gravity and friction feedforward in volts."""
 import logging
 import math
+import re
 
 import numpy as np
 import pytest
@@ -8,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from deployer.core import State
+from deployer.core.errors import PropertyTypeError
 from harness import Harness
 from sergio.custom import torso_kinematics as tk
 from sergio.custom.torso_feed_forward import TorsoFeedForward, _sign, trunk_force
@@ -59,15 +61,51 @@ def test_runs_on_ref_in_only():
     assert h.outputs("ffw_out") == []
 
 
-def test_bad_references_give_zero_feedforward_logged_once(caplog):
+def test_bad_references_give_a_nan_trunk_feedforward_logged_once(caplog):
+    """Never silent: NaN, inf (which the formulas would clip to a valid-looking angle)
+    and a reference outside the trunk's geometry give NaN on the trunk (said once per
+    cause); the legs stay 0."""
     h = Harness(TorsoFeedForward)
     with caplog.at_level(logging.WARNING, logger="deployer"):
-        for ref in ([0.33, math.nan], [0.33, math.nan], [0.33, 0.30]):  # 0.30 m: no such trunk geometry
+        for ref in ([0.33, math.nan], [math.inf, 0.41], [0.33, 0.30]):  # 0.30 m: no such trunk geometry
             h.feed("ref_in", np.array(ref))
             h.step()
-    for out in h.outputs("ffw_out"):
-        np.testing.assert_array_equal(out, [0.0, 0.0])
-    assert len(caplog.records) == 2
+        h.feed("vel_in", np.array([0.0, math.inf]))
+        h.feed("ref_in", REF)
+        h.step()
+    outs = h.outputs("ffw_out")
+    assert len(outs) == 4 and all(o[0] == 0.0 and np.isnan(o[1]) for o in outs)
+    msgs = [r.getMessage() for r in caplog.records]
+    assert len(msgs) == 2
+    assert msgs[0].startswith("uut: ref_in [0.33, nan] or vel_in v2 = 0.0 is not finite; the trunk "
+                              "feedforward is NaN")
+    assert msgs[1].startswith("uut: trunk spindle reference 0.3 m is outside the lead screw's geometry")
+
+
+def test_sizes_are_data_a_short_velocity_reads_zero(caplog):
+    h = Harness(TorsoFeedForward)
+    h.feed("vel_in", np.array([0.01]))  # v2 reads 0
+    h.feed("ref_in", REF)
+    h.step()
+    assert h.output("ffw_out")[1] == pytest.approx(by_hand(*REF, 0.0, 0.0), rel=1e-12)
+    assert any(r.getMessage().startswith("uut: input vel_in received 1 values where 2 are expected")
+               for r in caplog.records)
+
+
+def test_mass_arms_may_change_while_running_a_bad_value_is_refused_and_the_old_one_kept():
+    h = Harness(TorsoFeedForward, {"mass_arms": 10.0})
+    for bad, words in ((-1.0, "mass_arms = -1 must be at least 0"),
+                       (math.nan, "mass_arms = nan is not a finite number")):
+        with pytest.raises(PropertyTypeError, match=re.escape(f"uut.{words}: refused while uut runs; "
+                                                              "it stays 10.0")):
+            h.comp.property("mass_arms").set(bad)
+    h.feed("ref_in", REF)
+    h.step()
+    assert h.output("ffw_out")[1] == pytest.approx(by_hand(*REF, 0.0, 10.0), rel=1e-12)
+    h.comp.property("mass_arms").set(0.0)
+    h.feed("ref_in", REF)
+    h.step()
+    assert h.output("ffw_out")[1] == pytest.approx(by_hand(*REF, 0.0, 0.0), rel=1e-12)
 
 
 def test_stop_writes_zero():
@@ -81,7 +119,7 @@ def test_stop_writes_zero():
 def test_negative_mass_and_missing_reference_refuse_start():
     h = Harness(TorsoFeedForward, {"mass_arms": -2.0})
     assert not h.started and h.comp.state == State.Stopped
-    assert "uut" in h.comp.last_error and "mass_arms" in h.comp.last_error and "-2.0" in h.comp.last_error
+    assert h.comp.last_error == "uut: property mass_arms = -2 must be at least 0"
     h = Harness(TorsoFeedForward, start=False)
     h.comp.ref_in.disconnect()
     assert not h.comp.start()
