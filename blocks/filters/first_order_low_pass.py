@@ -12,7 +12,12 @@ from .lti_filter import LtiFilter
 
 @component("FILTERS::FirstOrderLowPass")
 class FirstOrderLowPass(LtiFilter):
-    """First-order low-pass per element, H = 1/(s/w + 1), prewarped at the pole."""
+    """First-order low-pass per element, H = 1/(s/w + 1), prewarped at the pole.
+
+    Bad data (every filter bank, LtiFilter): sizes by the library's rule (missing elements
+    read as 0, extra ones are ignored, said once); a NaN or inf element writes NaN and
+    its filter keeps its state (said once).
+    """
 
     pole_frequency = checks.frequencies("pole (cut-off) frequency per element")
 

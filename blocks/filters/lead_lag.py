@@ -16,6 +16,10 @@ class LeadLag(LtiFilter):
 
     With the zero below the pole it is a lead (phase advance peaking at sqrt(wz wp)),
     with the zero above the pole a lag.
+
+    Bad data (every filter bank, LtiFilter): sizes by the library's rule (missing elements
+    read as 0, extra ones are ignored, said once); a NaN or inf element writes NaN and
+    its filter keeps its state (said once).
     """
 
     zero_frequency = checks.frequencies("zero frequency per element")

@@ -15,6 +15,10 @@ class SecondOrderLowPasses(LtiFilter):
     """Second-order low-pass per element, H = 1/((s/w)^2 + 2 d s/w + 1), prewarped at the pole.
 
     A zero damping is accepted with a warning (the filter rings at its pole).
+
+    Bad data (every filter bank, LtiFilter): sizes by the library's rule (missing elements
+    read as 0, extra ones are ignored, said once); a NaN or inf element writes NaN and
+    its filter keeps its state (said once).
     """
 
     pole_frequency = checks.frequencies("pole frequency per element")

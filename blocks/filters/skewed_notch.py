@@ -16,6 +16,10 @@ class SkewedNotch(LtiFilter):
 
     Prewarped at sqrt(wz wp): the notch frequency itself when wz == wp. Gain 1 at DC
     and (wp/wz)^2 at high frequency. A zero pole damping is accepted with a warning.
+
+    Bad data (every filter bank, LtiFilter): sizes by the library's rule (missing elements
+    read as 0, extra ones are ignored, said once); a NaN or inf element writes NaN and
+    its filter keeps its state (said once).
     """
 
     zero_frequency = checks.frequencies("zero (notch) frequency per element")

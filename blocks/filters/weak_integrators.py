@@ -15,6 +15,10 @@ class WeakIntegrators(LtiFilter):
     """Weak integrator per element, H = (s + wz)/s: integral action below wz, gain 1 above.
 
     Prewarped at the zero.
+
+    Bad data (every filter bank, LtiFilter): sizes by the library's rule (missing elements
+    read as 0, extra ones are ignored, said once); a NaN or inf element writes NaN and
+    its filter keeps its state (said once).
     """
 
     zero_frequency = checks.frequencies("zero frequency per element (integral action below it)")
