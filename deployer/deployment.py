@@ -214,9 +214,16 @@ class Deployer(TaskContext):
         return self.load_service(self.name, service)
 
     def import_package(self, name: str) -> bool:
-        """Import a Python module path registering component types; an Orocos package name
-        (no dot, not a Python module) is accepted: the project's library is always loaded."""
+        """Import a Python module path registering component types (searched on the Python
+        path, then in the folders of the scripts run so far and the working folder); an
+        Orocos package name (no dot, not a Python module) is accepted: the project's
+        library is always loaded."""
         component_types()
+        # a user's own module lies beside the script or in the working folder: both are
+        # searched, after everything installed (so they never shadow a library)
+        for folder in [*reversed(self.script_dirs), Path.cwd()]:
+            if str(folder) not in sys.path:
+                sys.path.append(str(folder))
         try:
             importlib.import_module(name)
         except ModuleNotFoundError as exc:

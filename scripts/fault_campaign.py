@@ -167,7 +167,9 @@ def _supervisor_watches(sc: Scenario, part_name: str) -> None:
 def run_case(case: Case, full: bool, seed: int) -> Recording:
     """Deploy the case's scripts with its fault and run it (the scripts' files go to a
     temporary directory of its own: runs in parallel must not share it)."""
-    logging.getLogger("deployer").setLevel(logging.ERROR)   # also on a worker: the table says what happened
+    logger = logging.getLogger("deployer")
+    level = logger.level
+    logger.setLevel(logging.ERROR)   # also on a worker: the table says what happened
     with tempfile.TemporaryDirectory(prefix="fault_campaign_") as tmp:
         here = os.getcwd()
         os.chdir(tmp)      # a script's own files (the robot's trace) land here
@@ -175,6 +177,7 @@ def run_case(case: Case, full: bool, seed: int) -> Recording:
             return _run_case(case, full, seed, Path(tmp))
         finally:
             os.chdir(here)
+            logger.setLevel(level)
 
 
 def _run_case(case: Case, full: bool, seed: int, logdir: Path) -> Recording:

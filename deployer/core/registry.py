@@ -2,21 +2,35 @@
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import entry_points
+import logging
 from collections.abc import Callable
+from importlib.metadata import entry_points
 
 from .errors import not_found
+
+log = logging.getLogger("deployer")
 
 _TYPES: dict[str, type] = {}
 
 
 def component(type_name: str) -> Callable[[type], type]:
-    """Register a TaskContext subclass under its Orocos type name."""
+    """Register a TaskContext subclass under its Orocos type name. A name registered
+    before by another class is replaced, with a warning naming both (a user's own
+    ``MATH::Gain`` would otherwise replace the library's in silence)."""
     def register(cls: type) -> type:
         cls.type_name = type_name
+        old = _TYPES.get(type_name)
+        if old is not None and _where(old) != _where(cls):
+            log.warning("component type %s was %s; %s registers it again and replaces it (give "
+                        "your own component a name of its own, e.g. MYPKG::Gain)",
+                        type_name, _where(old), _where(cls))
         _TYPES[type_name] = cls
         return cls
     return register
+
+
+def _where(cls: type) -> str:
+    return f"{cls.__module__}.{cls.__qualname__}"
 
 
 def component_type(type_name: str) -> type:

@@ -197,3 +197,56 @@ def test_log_level_is_ocls(tmp_path, caplog, level, shown):
     a = write(tmp_path, "a.ops", 'loadComponent("G", "MATH::Gain")\n')
     assert main([a, "-l", level]) == 0
     assert any("nothing periodic to run" in r.getMessage() for r in caplog.records) == shown
+
+
+COMPONENT = '''
+from deployer.core import Output, Property, TaskContext, component
+
+@component("{name}")
+class Thing(TaskContext):
+    """A user's first component."""
+    value = Property("double", 1.5, "what it writes")
+    out = Output("double")
+
+    def update_hook(self):
+        self.out.write(self.value)
+'''
+
+
+@pytest.mark.parametrize("where", ["beside the script", "in the working folder"])
+def test_a_users_own_module_imports_from_beside_the_script_or_the_working_folder(tmp_path, monkeypatch,
+                                                                               capsys, where):
+    pkg_root = tmp_path / ("project" if where == "beside the script" else "cwd")
+    pkg = pkg_root / f"mypkg_{where.split()[-1]}"
+    pkg.mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "components.py").write_text(COMPONENT.format(name=f"MYPKG::Thing{len(where)}"))
+    scripts = tmp_path / "project"
+    scripts.mkdir(exist_ok=True)
+    (scripts / "first.ops").write_text(textwrap.dedent(f"""
+        import("{pkg.name}.components")
+        require("print")
+        loadComponent("T", "MYPKG::Thing{len(where)}")
+        T.configure()
+        T.start()
+        T.update()
+        print.ln("value ", T.out.last())
+    """))
+    monkeypatch.chdir(tmp_path / "cwd" if where != "beside the script" else tmp_path)
+    assert main([str(scripts / "first.ops")]) == 0
+    assert "value 1.5" in capsys.readouterr().out
+
+
+def test_registering_a_library_type_again_warns(caplog):
+    from deployer.core import TaskContext, component
+    from deployer.core.registry import component_type
+    original = component_type("MATH::Gain")
+    try:
+        with caplog.at_level("WARNING", logger="deployer"):
+            @component("MATH::Gain")
+            class Gain(TaskContext):
+                pass
+        [msg] = [r.getMessage() for r in caplog.records if "registers it again" in r.getMessage()]
+        assert "component type MATH::Gain was blocks.math.gain.Gain" in msg and "MYPKG::Gain" in msg
+    finally:
+        component("MATH::Gain")(original)

@@ -138,8 +138,9 @@ def test_ctrl_c_keeps_every_row_of_tracing_and_record(tmp_path):
         ctrlc.start
         waitForInterrupt()
     """))
+    # 130: interrupted, as a shell reports Ctrl-C (the components were stopped all the same)
     assert main([str(script), "--quiet", "--duration", "1.0", "--record", str(record),
-                 "--ports", "src.out"]) == 0
+                 "--ports", "src.out"]) == 130
     traced = on_disk(trace)
     recorded = on_disk(record)
     # every tick before the interrupted one, in both files, nothing cut half-way

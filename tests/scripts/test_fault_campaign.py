@@ -38,7 +38,7 @@ def test_every_fault_of_each_part_is_a_case(campaign):
                      "amplifier_offset trunk 100 bits", "heartbeat_loss Slave_1003",
                      "calliper_wrong legs 20 mm from t=0", "brake_released legs, loop stopped",
                      "emergency_pressed ebutton1"]
-    assert campaign.BASE.path.exists() and campaign.TORSO.path.exists()
+    assert all(p.exists() for part in (campaign.BASE, campaign.TORSO, *campaign.COMPARED) for p in part.paths)
 
 
 @pytest.mark.slow
