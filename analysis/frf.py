@@ -66,6 +66,17 @@ class FRF:
     plant_inputs: list[str] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
 
+    def to_control(self, which: str = "P") -> Any:
+        """``P`` (or ``S``, ``PS``) as a python-control ``FrequencyResponseData``.
+
+        Our frequencies are in Hz; python-control's are in rad/s: the result's ``omega``
+        is ``2 pi f``. Its shape is (outputs, inputs, frequencies), as ours."""
+        import control
+        data = getattr(self, which)
+        if data is None:
+            raise AnalysisError(f"this FRF has no {which}")
+        return control.FrequencyResponseData(np.asarray(data), 2 * np.pi * np.asarray(self.f, dtype=float))
+
     @property
     def shape(self) -> tuple[int, int]:
         """(outputs, inputs) of the plant."""

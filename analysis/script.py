@@ -172,8 +172,15 @@ class ControllerModel:
         """Number of controlled elements."""
         return len(self.gains)
 
+    def transfer_functions(self) -> list[Any]:
+        """Each element's controller as a discrete python-control ``TransferFunction``
+        (``dt = sampling_time``)."""
+        from blocks.filters.controller import transfer_function
+        return [transfer_function(self.gains[i], self.stages, i, self.sampling_time)
+                for i in range(self.size)]
+
     def response(self, f: np.ndarray, elements: Sequence[int] | None = None) -> np.ndarray:
-        """C(e^{j 2 pi f Ts}) per element: shape (elements, len(f))."""
+        """C(e^{j 2 pi f Ts}) per element: shape (elements, len(f)); ``f`` in Hz."""
         idx = list(range(self.size)) if elements is None else list(elements)
         zi = np.exp(-2j * np.pi * np.asarray(f, dtype=float) * self.sampling_time)
         out = np.empty((len(idx), zi.size), dtype=complex)
@@ -186,34 +193,26 @@ class ControllerModel:
 
 
 def controller_model(snap: ComponentSnapshot) -> ControllerModel:
-    """The filters of a configured ``FILTERS::Controller`` snapshot, from its properties."""
-    from blocks.filters.controller import STAGES
-    from blocks.filters.discretise import (lead_lag, low_pass_2, skewed_notch, tustin,
-                                           weak_integrator)
-    designs = {"WeakIntegrator": weak_integrator, "LeadLag": lead_lag, "Notch": skewed_notch,
-               "LowPass": low_pass_2}
+    """The filters of a configured ``FILTERS::Controller`` snapshot, designed by the
+    component's own ``design`` from its properties."""
+    from blocks.filters.controller import STAGES, design
     p = snap.properties
     n = int(p["vector_size"])
     ts = float(p["sampling_time"])
     gains = np.asarray(p["gains"], dtype=float)
     if gains.size != n:
         raise AnalysisError(f"{snap.name}: gains has {gains.size} entries, vector_size is {n}")
-    chosen = set(p.get("controllers", []))
-    stages = []
+    chosen = list(p.get("controllers", []))
     settings: dict[str, np.ndarray] = {"gains": gains}
     for stage, props in STAGES.items():
         if stage not in chosen:
             continue
-        values = []
         for prop, _ in props:
             v = np.asarray(p[prop], dtype=float)
             if v.size != n:
                 raise AnalysisError(f"{snap.name}: {prop} has {v.size} entries, vector_size is {n}")
-            values.append(v)
             settings[prop] = v
-        disc = tustin(designs[stage](*values), ts)
-        stages.append((stage, disc.b, disc.a))
-    return ControllerModel(snap.name, ts, gains, stages, settings)
+    return ControllerModel(snap.name, ts, gains, design(chosen, settings, ts), settings)
 
 
 def matrix(snap: ComponentSnapshot) -> np.ndarray:

@@ -29,6 +29,37 @@ STAGES: dict[str, tuple[tuple[str, str], ...]] = {
 }
 _DESIGNS = {"WeakIntegrator": weak_integrator, "LeadLag": lead_lag, "Notch": skewed_notch,
             "LowPass": low_pass_2}
+
+
+def design(controllers: list[str], settings: dict[str, Any], sampling_time: float
+           ) -> list[tuple[str, np.ndarray, np.ndarray]]:
+    """The controller's chain as (stage, b, a) per chosen stage, in the fixed order, each
+    the Tustin discretisation at ``sampling_time`` of the stage's prototype; ``b``, ``a``
+    have a row per element, ascending powers of z^-1. ``settings`` maps the stage
+    properties (``zero_freq_WeakIntegrator`` ...) to their arrays. What the component
+    runs, and what analysis tools read (no copy of the design elsewhere)."""
+    out = []
+    for name in STAGES:
+        if name in controllers:
+            values = [np.asarray(settings[prop], dtype=float) for prop, _ in STAGES[name]]
+            disc = tustin(_DESIGNS[name](*values), sampling_time)
+            out.append((name, disc.b, disc.a))
+    return out
+
+
+def transfer_function(gain: float, stages: list[tuple[str, np.ndarray, np.ndarray]], element: int,
+                      sampling_time: float) -> Any:
+    """Element ``element`` of a chain (``design``) times its gain, as a discrete
+    ``control.TransferFunction`` with ``dt = sampling_time`` (python-control)."""
+    import control
+    tf = control.TransferFunction([float(gain)], [1.0], sampling_time)
+    for _, b, a in stages:
+        bi, ai = np.atleast_2d(b)[element], np.atleast_2d(a)[element]
+        # b0 + b1 z^-1 + ... over a0 + a1 z^-1 + ...: the same coefficients in powers of z
+        tf = tf * control.TransferFunction(bi.tolist(), ai.tolist(), sampling_time)
+    return tf
+
+
 #: What the controller does with an element whose error is not finite (in its report).
 _BAD_ERROR = "that element's effort is NaN and its filters keep their state"
 
@@ -162,6 +193,20 @@ class Controller(TaskContext):
         freqs = {prop: v for (prop, kind), v in zip(STAGES[name], values) if kind == "f"}
         checks.warn_passthrough(self, disc, freqs, ts, what=f"the {name}")
         return _Stage(name, disc.b, disc.a)
+
+    def chain(self) -> list[tuple[str, np.ndarray, np.ndarray]]:
+        """The configured chain: (stage, b, a) per stage in the order applied, a row of
+        ``b``, ``a`` per element (ascending powers of z^-1)."""
+        return [(st.name, st.b, st.a) for st in self.stages]
+
+    def transfer_function(self, element: int) -> Any:
+        """Element ``element`` of the configured controller (gain and chain) as a
+        discrete python-control ``TransferFunction``, ``dt = sampling_time``; the
+        feedforward inputs are not part of it."""
+        self.require(bool(self.stages) or self.is_configured or self.is_running,
+                     f"{self.name}: configure the controller before asking for its transfer function")
+        self.require(0 <= element < self.n, f"{self.name}: element {element} out of range 0..{self.n - 1}")
+        return transfer_function(float(self.gains[element]), self.chain(), element, self.sampling_time)
 
     def _make_ports(self, sizes: list[int], nffw: int) -> None:
         wanted = {f"ref_in{i + 1}": s for i, s in enumerate(sizes)}
