@@ -71,7 +71,14 @@ def assess(rec: Recording, name: str, start: float | None, category: str = INFO,
     trip = next((tr for tr in rec.trips if tr.safety == safety and tr.t >= t0 - 1e-9), None)
     if trip is not None:
         reason = trip.reason.replace("additional safety ", "").replace(" delivered false", " false")
-        causes.append((trip.t, f"{safety}: {reason}"))
+        # what tripped it, when another component did (a SafetyInterlock cutting its input)
+        cause = next((tr for tr in rec.trips if tr.safety != safety and t0 - 1e-9 <= tr.t <= trip.t + 1e-9), None)
+        if cause is not None:
+            reason = (f"{cause.safety} ({cause.reason.replace('check ', '').replace(' delivered false', ' false')})"
+                      f" -> {safety}")
+            causes.append((trip.t, reason))
+        else:
+            causes.append((trip.t, f"{safety}: {reason}"))
     if rec.bus is not None:
         idx = np.flatnonzero(rec.bus.power_cut & (t >= t0 - 1e-9))
         if idx.size:

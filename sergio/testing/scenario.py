@@ -34,6 +34,8 @@ log = logging.getLogger("deployer")
 
 #: Component type of the safeties a scenario watches.
 SAFETY_TYPE = "SUPERVISORY::Safety"
+#: Components whose trips a scenario records besides the safeties (they trip a Safety).
+TRIPPING_TYPES = (SAFETY_TYPE, "SUPERVISORY::SafetyInterlock")
 
 
 @dataclass(frozen=True)
@@ -416,11 +418,12 @@ class _Probe:
         self.run = run
         self.watches = list(watches)
         self.safeties = [c for c in engine.components.values() if c.type_name == SAFETY_TYPE]
+        self.tripping = [c for c in engine.components.values() if c.type_name in TRIPPING_TYPES]
         names = list(dict.fromkeys([*ports, *(f"{s.name}.enable" for s in self.safeties)]))
         self.ports = [(n, run.deployer.find_port(n)) for n in names]
         self.samples: dict[str, list[Any]] = {n: [] for n in [*names, *(w for w, _ in self.watches)]}
         self.times: list[float] = []
-        self.tripped = {s.name: False for s in self.safeties}
+        self.tripped = {s.name: False for s in self.tripping}
         self.trips: list[Trip] = []
         self.soem = soem
         self.sim = soem.sim if soem is not None else None
@@ -439,7 +442,7 @@ class _Probe:
             self.samples[name].append(port_sample(port))
         for name, fn in self.watches:
             self.samples[name].append(fn(self.run))
-        for s in self.safeties:
+        for s in self.tripping:
             tripped = bool(getattr(s, "tripped", False))
             if tripped and not self.tripped[s.name]:
                 self.trips.append(Trip(t, s.name, getattr(s, "trip_reason", "")))

@@ -41,9 +41,11 @@ def test_a_fault_the_robots_limits_miss_is_safe_within_100_ms(tmp_path, monkeypa
     out = assess(rec, kind, FAULT_AT, DANGER, safety="BASE_Safety", reaction=REACTION)
     assert not out.false_trip and out.detected, out
     assert out.t_safe_ms is not None and out.t_safe_ms <= REACTION * 1000, out
-    trip = rec.first_trip(FAULT_AT)
-    assert trip.safety == "BASE_Safety" and "non-finite" in trip.reason   # the interlock's NaN
-    assert any("interlock tripped: check no_slip" in m for m in rec.logged("ADDON_Interlock"))
+    trip = next(tr for tr in rec.trips if tr.safety == "BASE_Safety")
+    assert "non-finite" in trip.reason                                    # the interlock's NaN
+    cut = next(tr for tr in rec.trips if tr.safety == "ADDON_Interlock")
+    assert cut.reason.startswith("check no_slip") and cut.t == trip.t     # in the same tick
+    assert out.by.startswith("ADDON_Interlock (no_slip") and out.by.endswith("-> BASE_Safety")
     k = rec.index(trip.t)
     assert not rec.enable_of("BASE_Safety")[k:].any()                     # the part's Safety
     for slave in ("Slave_1001", "Slave_1002"):                             # the boards
