@@ -125,7 +125,8 @@ def _parser() -> argparse.ArgumentParser:
                    help="print the N components (default 15; 0: all) that take the most CPU time a tick")
     p.add_argument("--quiet", action="store_true", help="only warnings and errors")
     p.add_argument("--debug", action="store_true", help="debug log and Python tracebacks")
-    p.add_argument("-i", "--interactive", action="store_true", help="open a console after the scripts")
+    p.add_argument("-i", "--interactive", action="store_true",
+                   help="open a console after the scripts (with --realtime the deployment runs meanwhile)")
     p.add_argument("--list-scripts", action="store_true", help="list the scripts installed packages ship")
     p.add_argument("--version", action="store_true", help="print the version and exit")
     return p
@@ -264,7 +265,9 @@ def _main(args: argparse.Namespace) -> int:
                 session.run(args.duration)
         if args.interactive:
             from .console import Console
-            Console(session).loop()
+            # on the wall clock the deployment runs while the console reads (TaskBrowser);
+            # on the simulated clock it waits for `run SECONDS`
+            Console(session, live=args.realtime).loop()
         elif not session.ran:
             if args.duration is None and not any(c.activity.period > 0 for c in session.engine.components.values()):
                 log.info("nothing periodic to run")

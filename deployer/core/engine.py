@@ -11,6 +11,7 @@ from __future__ import annotations
 import logging
 import math
 import time
+from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -57,6 +58,7 @@ class Engine:
         self.tick_hooks: list[Callable[[float], None]] = []
         self.exit_hooks: list[Callable[[], None]] = []
         self._scheduled: list[_Scheduled] = []
+        self._calls: deque[Callable[[], None]] = deque()  # call_soon: from other threads
         self._seq = 0
         self._plan: list[tuple[TaskContext, int, list[TaskContext], bool]] | None = None
         self.base_dt_ns = 1_000_000
@@ -223,6 +225,11 @@ class Engine:
         self._scheduled.append(_Scheduled(t, self._seq, action))
         self._scheduled.sort()
 
+    def call_soon(self, fn: Callable[[], None]) -> None:
+        """Run ``fn`` at the start of the next tick, in the engine's thread: how another
+        thread (a live console) reads and changes a running deployment safely."""
+        self._calls.append(fn)
+
     def step(self) -> None:
         """Run one base tick."""
         if self._plan is None:
@@ -230,6 +237,11 @@ class Engine:
         clock = self.clock
         if clock.realtime:
             clock.wait_for_tick()
+        calls = self._calls
+        while calls:
+            calls.popleft()()
+            if self._plan is None:
+                self._build_plan()
         t = clock.now()
         scheduled = self._scheduled
         while scheduled and scheduled[0].time <= t + 1e-12:
