@@ -80,9 +80,10 @@ class BoolChecks:
     encoders not initialised).
     """
 
-    def __init__(self, comp: TaskContext, doc: str) -> None:
+    def __init__(self, comp: TaskContext, doc: str, event: bool = False) -> None:
         self.comp = comp
         self.doc = doc
+        self.event = event  # new data on a check runs the component
         self.ports: list[InputPort] = []
         self.armed: set[str] = set()
 
@@ -95,7 +96,7 @@ class BoolChecks:
             comp.require(name not in taken, f"{comp.name}: property {prop} names '{name}', which is "
                          "already a port of this component (or listed twice)")
             taken.add(name)
-        self.ports = [comp.add_input(name, "std_msgs/Bool", doc=self.doc) for name in names]
+        self.ports = [comp.add_input(name, "std_msgs/Bool", event=self.event, doc=self.doc) for name in names]
 
     def remove(self) -> None:
         """Remove every input this made (cleanup)."""

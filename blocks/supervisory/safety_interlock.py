@@ -26,8 +26,8 @@ class SafetyInterlock(TaskContext):
     own Safety makes the hardware safe, latches, reports the part's error and waits for
     the operator's restart, exactly as it does for its own limits.
 
-    Each update, on new data on ``in``: the checks (``checks``, one std_msgs/Bool input
-    each, made at configure) are read as the Safety's additional safeties are (armed by
+    Each update, on new data on ``in`` or on a check: the checks (``checks``, one
+    std_msgs/Bool event input each, made at configure) are read as the Safety's additional safeties are (armed by
     a first true, a false after that fails); an input silent for more than
     ``stale_periods`` of its expected periods fails too. While nothing failed, ``out`` is
     ``in`` (``vector_size`` elements, by the library's size rule); after a failure,
@@ -49,7 +49,8 @@ class SafetyInterlock(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.inputs = BoolChecks(self, "check: true arms it, false after that cuts the signal")
+        # event ports: a check that fails cuts at once, even if ``in`` stopped
+        self.inputs = BoolChecks(self, "check: true arms it, false after that cuts the signal", event=True)
         self.stale = StaleWatch(self)
         self.tripped = False
         self.trip_reason = ""

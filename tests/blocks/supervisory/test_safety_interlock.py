@@ -125,3 +125,64 @@ def test_a_cut_trips_the_configured_safety_in_the_same_tick():
     assert safety.tripped and safety.port("enable").last is False
     assert lock.port("tripped").last is True and math.isclose(eng.now() - t_cut, 0.001)
     assert "non-finite" in safety.trip_reason
+
+
+# -- the rules against an independent model, on random streams ------------------------------
+from hypothesis import given, settings, strategies as st  # noqa: E402
+
+from budget import examples  # noqa: E402
+
+
+class Model:
+    """The interlock's documented rules, written out again."""
+
+    def __init__(self):
+        self.start()
+
+    def start(self):
+        self.tripped, self.armed = False, False
+        self.last, self.period = {}, {}
+
+    def step(self, t, e, check):
+        for name, v in (("no_slip", check), ("in", e)):
+            if v is not None:
+                if name in self.last and t > self.last[name]:
+                    self.period[name] = min(self.period.get(name, math.inf), t - self.last[name])
+                self.last[name] = t
+        if check is True:
+            self.armed = True
+        elif check is False and self.armed:
+            self.tripped = True
+        if not self.tripped:
+            self.tripped = any(t - self.last[n] > 10 * p + 1e-9 for n, p in self.period.items())
+        return self.tripped
+
+
+segment = st.tuples(st.one_of(st.none(), st.just(True)),        # a new `in` sample or none
+                    st.one_of(st.none(), st.just(True), st.just(False)),
+                    st.integers(0, 15),                           # 0: restart first
+                    st.integers(1, 14))                           # repeated this many ticks
+
+
+@settings(max_examples=examples(60), deadline=None)
+@given(st.lists(segment, min_size=1, max_size=20))
+def test_random_streams_cut_exactly_when_the_rules_say(segments):
+    h = make()
+    model = Model()
+    for e, check, restart, repeat in segments:
+        if restart == 0:
+            h.comp.stop()
+            assert h.comp.start()
+            model.start()
+        for _ in range(repeat):
+            t = h.engine.now()
+            if check is not None:
+                h.feed("no_slip", Bool(data=check))
+            if e is not None:
+                h.feed("in", E.copy())
+            h.step()
+            tripped = model.step(t, e, check)
+            assert h.comp.tripped == tripped
+            if e is not None:
+                out = h.output("out")
+                assert np.isnan(out).all() if tripped else np.array_equal(out, E[:3])
