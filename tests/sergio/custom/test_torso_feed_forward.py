@@ -9,6 +9,8 @@ from hypothesis import strategies as st
 
 from deployer.core import State
 from harness import Harness
+from numpy_math import numpy_math
+from sergio.custom import torso_feed_forward as ff
 from sergio.custom import torso_kinematics as tk
 from sergio.custom.torso_feed_forward import TorsoFeedForward, _sign, trunk_force
 
@@ -88,15 +90,15 @@ def test_negative_mass_and_missing_reference_refuse_start():
     assert "ref_in" in h.comp.last_error
 
 
-def _numpy_trunk_force(l1, l2, v2, mass_arms):
-    """trunk_force as it was written on numpy scalars, the reference for the float version."""
-    from sergio.custom import torso_feed_forward as ff
+def _numpy_trunk_force(l1, l2, v2, mass_arms, m=math):
+    """trunk_force as it was written on numpy scalars, the reference for the float version
+    (``m``: the module whose sin and cos it takes)."""
     q0, q1, q2 = tk.joint_angles(l1, l2)
-    sin_th = math.sin(float(tk.trunk_screw_angle(l2)))
+    sin_th = m.sin(float(tk.trunk_screw_angle(l2)))
     if not sin_th > 1e-9:
         return math.nan
     gravity = (ff.TRUNK_MASS_TERM + ff.ARMS_MASS_FACTOR * mass_arms) * ff.GRAVITY_TO_FORCE \
-        * math.cos(q2 + q0 - q1) / sin_th
+        * m.cos(q2 + q0 - q1) / sin_th
     return gravity + ff.FORCE_OFFSET + ff.COULOMB_FORCE * float(np.sign(v2))
 
 
@@ -104,14 +106,37 @@ def _numpy_trunk_force(l1, l2, v2, mass_arms):
        v2=st.one_of(st.sampled_from([0.0, -0.0, 1e-300, -1e-300]), st.floats(-1.0, 1.0)),
        m=st.floats(0.0, 20.0))
 @settings(max_examples=300, deadline=None)
-def test_trunk_force_on_floats_has_the_numpy_bits(l1, l2, v2, m):
-    with np.errstate(all="ignore"):
-        want = _numpy_trunk_force(l1, l2, v2, m)
-    got = trunk_force(l1, l2, v2, m)
+def test_trunk_force_on_floats_does_the_numpy_operations(l1, l2, v2, m):
+    """With numpy's sin, cos and arccos in both (one implementation, one process: exact
+    is right), the float version gives the numpy version's bits: the same operations in
+    the same order, the geometry's NaN and the guard on sin(th) included."""
+    with numpy_math(tk, ff) as ns:
+        want = _numpy_trunk_force(l1, l2, v2, m, ns)
+        got = trunk_force(l1, l2, v2, m)
     assert (math.isnan(got) and math.isnan(want)) or np.float64(got).tobytes() == np.float64(want).tobytes()
 
 
+# With math's functions (what runs) against the numpy version: numpy's AVX-512 arccos
+# and the C library's differ in the last bit for ~9 % of inputs, so a tolerance, absolute
+# because cos(q2 + q0 - q1) may cross zero and the offsets then cancel the gravity (the
+# relative difference reaches 3e-10 there). Over the robot's spindle ranges th stays in
+# [0.88, 1.69] rad, the gravity term changes by under 2000 N per rad of q2 + q0 - q1, and
+# the angles agree within 1e-13 rad each (test_torso_kinematics.py): <= 6e-10 N, so 1e-9
+# N (2.5e-13 V at the output). Measured over 1e5 draws: 3e-12 N with this machine's
+# libraries, 9e-12 N with math's sin, cos and acos pushed 4 ulp off. A wrong constant is
+# >= 1e-4 N. Near the ends of the geometry sin(th) -> 0 magnifies any last-bit difference
+# without bound; the exact test above covers those inputs.
+@given(l1=st.floats(0.259, 0.360), l2=st.floats(0.394, 0.456), v2=st.floats(-1.0, 1.0),
+       m=st.floats(0.0, 20.0))
+@settings(max_examples=300, deadline=None)
+def test_trunk_force_on_floats_agrees_with_numpy(l1, l2, v2, m):
+    with np.errstate(all="ignore"):
+        want = _numpy_trunk_force(l1, l2, v2, m)
+    assert trunk_force(l1, l2, v2, m) == pytest.approx(want, rel=0.0, abs=1e-9)
+
+
 def test_sign_is_numpys():
+    # comparisons only, no rounding: the same bits on every CPU
     for v in (0.0, -0.0, 2.0, -2.0, 1e-320, -1e-320, math.inf, -math.inf):
         assert np.float64(_sign(v)).tobytes() == np.float64(np.sign(v)).tobytes()
     assert math.isnan(_sign(math.nan))

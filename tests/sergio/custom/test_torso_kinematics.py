@@ -6,6 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from numpy_math import numpy_math
 from sergio.custom import torso_kinematics as tk
 
 Q0 = np.linspace(tk.Q0_MIN, tk.Q0_MAX, 201)
@@ -94,7 +95,16 @@ def test_calliper_wrap_and_swap():
     assert x_leg == pytest.approx(0.02 + 0.65536 - 0.3) and x_trunk == pytest.approx(0.6 - 0.2)
 
 
-# -- the float versions give the numpy versions' bits -------------------------------------
+# -- the float versions against the numpy versions ----------------------------------------
+# The components convert one sample per tick with tk.scalar_* (math on floats), the
+# simulator and the tools with the numpy versions. Two properties, tested apart:
+# 1. the float versions do the numpy versions' operations in the same order, clamps, NaN
+#    and signed zeros included: with numpy's own cos/arccos put in for math's
+#    (numpy_math), the bits are the same. Exact is right here: one implementation of every
+#    function, in one process, whatever the CPU.
+# 2. with math's functions, what actually runs, the results agree within a tolerance:
+#    numpy's SIMD arccos (AVX-512) and the C library's differ in the last bit for ~9 % of
+#    inputs, and glibc's FMA and non-FMA variants of cos/acos for a few in 10 000.
 def _same(a, b) -> bool:
     """Equal bits, or both NaN (the components never pass a NaN on)."""
     a, b = float(a), float(b)
@@ -115,25 +125,83 @@ SCALARS = [
 ]
 
 
-def _check_scalars(xs) -> None:
-    with np.errstate(all="ignore"):
+def _check_same_operations(xs) -> None:
+    with numpy_math(tk):
         for fast, ref in SCALARS:
             for x in xs:
                 got, want = fast(float(x)), ref(float(x))
                 assert all(_same(g, w) for g, w in zip(got, want, strict=True)), (x, got, want)
 
 
-def test_float_versions_equal_numpy_at_the_edges():
-    _check_scalars(EDGES)
+def test_float_versions_do_numpys_operations_at_the_edges():
+    _check_same_operations(EDGES)
 
 
-def test_float_versions_equal_numpy_over_the_ranges():
+def test_float_versions_do_numpys_operations_over_the_ranges():
     rng = np.random.default_rng(5)
-    _check_scalars(np.concatenate([rng.uniform(-1.0, 4.0, 3000), rng.uniform(0.2, 0.5, 3000),
-                                   rng.normal(0.0, 100.0, 500)]))
+    _check_same_operations(np.concatenate([rng.uniform(-1.0, 4.0, 3000), rng.uniform(0.2, 0.5, 3000),
+                                           rng.normal(0.0, 100.0, 500)]))
 
 
 @given(x=st.floats(allow_nan=True, allow_infinity=True))
 @settings(max_examples=300, deadline=None)
-def test_float_versions_equal_numpy_on_any_float(x):
-    _check_scalars([x])
+def test_float_versions_do_numpys_operations_on_any_float(x):
+    _check_same_operations([x])
+
+
+def test_numpy_math_swaps_the_functions_only_inside():
+    with numpy_math(tk) as ns:
+        assert tk.math is ns and ns.acos(0.3) == float(np.arccos(0.3)) and ns.sqrt is math.sqrt
+    assert tk.math is math
+
+
+# Tolerances with math's functions (each library is within a few ulp of the exact value;
+# numpy's AVX-512 arccos and glibc's acos measured 1 ulp apart). Lengths, l = sqrt(c1 +
+# c2 cos(.)) with c1 + c2 cos >= 0.035 m^2: a cos a few ulp off moves l by ~1e-15
+# relative, so rel 1e-14. Angles near zero (q0 = acos(.) - C3) make a relative bound
+# meaningless: absolute, in rad. Each arccos is within ~2e-15 rad (4 ulp of pi) and the
+# knee chains cos, sqrt and two arccos with a gain of about 2 (thesis 3.6.1): 1e-13 rad.
+# Measured over this test's inputs: 1.6e-15 rad and 0 for the lengths with this machine's
+# libraries, 9e-15 rad and 1.3e-15 relative with math's cos and acos pushed 4 ulp off.
+# A real mistake (a constant's sixth digit, a clamp) is >= 1e-7.
+LENGTH_RTOL, ANGLE_ATOL = 1e-14, 1e-13
+# The robot's working range: the spindle limits of its torso script (L_MIN, L_MAX). Outside
+# the four-bar's range the arccos arguments cross +-1, where acos has an infinite slope and
+# a last-bit difference upstream (a cos) grows to ~1e-8 rad; there the clamps are what
+# counts, and 1. above checks those exactly.
+L1_WORK, L2_WORK = np.linspace(L_MIN[0], L_MAX[0], 401), np.linspace(L_MIN[1], L_MAX[1], 401)
+Q0_WORK, Q2_WORK = tk.ankle_angle(L1_WORK), tk.hip_angle(L2_WORK)
+
+
+def _close(atol: float = 0.0, rtol: float = 0.0):
+    """A comparison: NaN where the other is NaN and an infinity exactly (the discrete
+    outcomes), any other value within ``atol + rtol * |want|``."""
+    def close(got, want) -> bool:
+        got, want = float(got), float(want)
+        if math.isnan(got) or math.isnan(want) or math.isinf(want):
+            return _same(got, want)
+        return abs(got - want) <= atol + rtol * abs(want)
+    return close
+
+
+def test_float_versions_with_maths_functions_agree_with_numpy():
+    rng = np.random.default_rng(6)
+    lengths = [(float(a), float(b)) for a, b in zip(rng.permutation(L1_WORK), rng.permutation(L2_WORK))]
+    angles = [(float(a), float(b)) for a, b in zip(rng.permutation(Q0_WORK), rng.permutation(Q2_WORK))]
+    edges = [(x, x) for x in EDGES]
+    angle, length = _close(atol=ANGLE_ATOL), _close(rtol=LENGTH_RTOL)
+    # the clamps compute nothing (comparisons only, the same on every CPU): bit for bit
+    cases = [(tk.scalar_clamp_angles, tk.clamp_angles, angles + edges, _same),
+             (tk.scalar_spindle_lengths, tk.spindle_lengths, angles + edges, length),
+             (tk.scalar_joint_angles, tk.joint_angles, lengths + edges, angle)]
+    for f, g, xs in [(tk.scalar_knee_angle, tk.knee_angle, Q0_WORK),
+                     (tk.scalar_ankle_from_gas_spring, tk.ankle_from_gas_spring, tk.leg_gas_spring_length(Q0_WORK)),
+                     (tk.scalar_hip_from_gas_spring, tk.hip_from_gas_spring, tk.trunk_gas_spring_length(Q2_WORK)),
+                     (tk.scalar_trunk_screw_angle, tk.trunk_screw_angle, L2_WORK)]:
+        cases.append((lambda x, f=f: (f(x),), lambda x, g=g: (g(x),), [(float(x),) for x in xs] + [(x,) for x in EDGES],
+                      angle))
+    with np.errstate(all="ignore"):
+        for fast, ref, args, same in cases:
+            for a in args:
+                got, want = fast(*a), ref(*a)
+                assert all(same(g, w) for g, w in zip(got, want, strict=True)), (fast, a, got, want)
