@@ -140,6 +140,8 @@ def _same_bits(x: np.ndarray, y: np.ndarray) -> bool:
 def test_float_bank_has_the_bits_of_the_numpy_step(order):
     """Tdf2Bank (what the components run) against tdf2_step's numpy path, masked and not,
     bit for bit, inputs with signed zeros, huge values and non-finite entries included."""
+    # Exact on any CPU: both are element-wise *, + and - (correctly rounded everywhere,
+    # never fused into an FMA by numpy or CPython); no BLAS call, no transcendental.
     rng = np.random.default_rng(10 + order)
     n, steps = 4, 300
     a = np.array([np.poly(rng.uniform(-0.9, 0.9, order)) for _ in range(n)]).reshape(n, order + 1)

@@ -66,6 +66,9 @@ SPECIALS = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 1e-310, -1e-310, 1e300,
 def test_dot_gives_the_bits_of_matmul_on_the_shapes_it_is_used_for():
     """The component computes M.dot(x) for matrices of more than one row and column: the
     same BLAS gemv call as M @ x. Checked here, special values included."""
+    # Exact is right: one BLAS routine, in one process, on the same operands. OpenBLAS
+    # picks its kernels by CPU (FMA or not: the bits of M @ x differ between machines),
+    # but then for both calls alike. Against a product summed by hand it would not hold.
     rng = np.random.default_rng(3)
     with np.errstate(all="ignore"):
         for shape in [(3, 4), (4, 3), (2, 4), (4, 4), (2, 2), (6, 5)]:

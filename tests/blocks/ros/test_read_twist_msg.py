@@ -230,6 +230,7 @@ def test_the_target_is_numpys_clip_bit_for_bit(m):
     """The target is the command clipped to max_vel: the same bits as numpy's
     ``v.clip(-max_vel, max_vel)``, signed zeros, NaN bounds and crossed bounds (a limit
     set to zero or below while running) included."""
+    # exact on any CPU: a clip only compares and selects, it rounds nothing
     h = make({"max_start_vel": 1e308})
     h.comp.property("max_vel").set(m)
     for v in itertools.product(SPECIAL, repeat=3):

@@ -46,6 +46,9 @@ def test_bad_size_refuses_configure():
 def test_figures_are_numpys_bit_for_bit():
     """The figures are accumulated on floats: the same bits as numpy's element-wise
     formulas, signed zeros and a NaN put into ``maximum`` from outside included."""
+    # Exact on any CPU: +, *, / and sqrt are correctly rounded (IEEE 754) in numpy's SIMD
+    # loops and in CPython alike, neither fuses them into an FMA, and nothing here is a
+    # transcendental function or a reduction (numpy's pairwise sum is not used).
     rng = np.random.default_rng(2)
     data = rng.normal(size=(300, 3)) * np.array([1e-3, 1.0, 1e100])
     data[::7, 0] = -0.0

@@ -250,6 +250,7 @@ def test_limits_changed_while_running_hold_the_reference_until_good_again(caplog
 
 
 def test_clamp_goals_is_numpys_clip_bit_for_bit():
+    # exact on any CPU: a clip only compares and selects, it rounds nothing
     special = [0.0, -0.0, 1.0, -1.0, 0.26, 0.39, 5e-324, math.inf, -math.inf, math.nan]
     rng = np.random.default_rng(3)
     for _ in range(3000):
