@@ -1,0 +1,68 @@
+"""Run the test suite as if on another x86-64 CPU (docs/testing.md, "Portability").
+
+    python tests/portability.py [--profile avx2|sse|all] [PYTEST ARGS ...]
+
+A test that holds only on the developer's CPU shows here: each profile sets what picks
+the floating-point code paths, for this process and every subprocess and worker:
+
+- ``avx2``: numpy without its AVX-512 kernels (NPY_DISABLE_CPU_FEATURES), OpenBLAS's
+  Haswell kernels (OPENBLAS_CORETYPE), as on a machine without AVX-512.
+- ``sse``: numpy's baseline only (no AVX2/AVX-512 dispatch), OpenBLAS's Sandybridge
+  kernels (no FMA), glibc's libm without its FMA/AVX2 variants (GLIBC_TUNABLES), as on
+  an older CPU.
+
+Every one of these changes last bits (numpy's SIMD arccos and libm's acos differ for ~9 %
+of inputs; FMA and non-FMA BLAS and libm kernels too), never a discrete result. The
+suite must pass under each, as it must on any machine. Set the variables by hand for
+other combinations; numpy names its features differently across versions, so the
+disable lists are taken from the running numpy.
+"""
+from __future__ import annotations
+
+import argparse
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+# glibc >= 2.33 names these AVX2/FMA, older ones AVX2_Usable/FMA_Usable; unknown names are ignored
+NO_FMA_LIBM = "glibc.cpu.hwcaps=-AVX2_Usable,-FMA_Usable,-AVX2,-FMA"
+
+
+def dispatched_features() -> list[str]:
+    """The SIMD targets numpy dispatches to on this CPU, by the names this numpy uses."""
+    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    return [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+
+
+def profile_env(name: str) -> dict[str, str]:
+    """The environment variables of one profile (see the module docstring)."""
+    found = dispatched_features()
+    if name == "avx2":
+        return {"NPY_DISABLE_CPU_FEATURES": " ".join(f for f in found if "512" in f or f == "X86_V4"),
+                "OPENBLAS_CORETYPE": "Haswell"}
+    if name == "sse":
+        return {"NPY_DISABLE_CPU_FEATURES": " ".join(found), "OPENBLAS_CORETYPE": "Sandybridge",
+                "GLIBC_TUNABLES": NO_FMA_LIBM}
+    raise ValueError(f"unknown profile {name!r}: avx2, sse or all")
+
+
+def main(argv: list[str] | None = None) -> int:
+    p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--profile", default="all", choices=("avx2", "sse", "all"))
+    args, pytest_args = p.parse_known_args(argv)
+    worst = 0
+    for name in (("avx2", "sse") if args.profile == "all" else (args.profile,)):
+        env = profile_env(name)
+        print(f"== profile {name}: " + " ".join(f"{k}='{v}'" for k, v in env.items()), flush=True)
+        paths = [str(ROOT)] + ([os.environ["PYTHONPATH"]] if os.environ.get("PYTHONPATH") else [])
+        full = {**os.environ, **env, "PYTHONPATH": os.pathsep.join(paths)}
+        rc = subprocess.call([sys.executable, "-m", "pytest", *pytest_args], cwd=ROOT, env=full)
+        print(f"== profile {name}: exit status {rc}", flush=True)
+        worst = worst or rc
+    return worst
+
+
+if __name__ == "__main__":
+    sys.exit(main())
