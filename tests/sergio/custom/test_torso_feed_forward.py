@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 
 from deployer.core import State
 from harness import Harness
-from numpy_math import numpy_math
+from swapped_math import math_off_by, numpy_math
 from sergio.custom import torso_feed_forward as ff
 from sergio.custom import torso_kinematics as tk
 from sergio.custom.torso_feed_forward import TorsoFeedForward, _sign, trunk_force
@@ -123,16 +123,19 @@ def test_trunk_force_on_floats_does_the_numpy_operations(l1, l2, v2, m):
 # [0.88, 1.69] rad, the gravity term changes by under 2000 N per rad of q2 + q0 - q1, and
 # the angles agree within 1e-13 rad each (test_torso_kinematics.py): <= 6e-10 N, so 1e-9
 # N (2.5e-13 V at the output). Measured over 1e5 draws: 3e-12 N with this machine's
-# libraries, 9e-12 N with math's sin, cos and acos pushed 4 ulp off. A wrong constant is
+# libraries, 9e-12 N with math's results pushed 4 ulp off (run so here too). A wrong constant is
 # >= 1e-4 N. Near the ends of the geometry sin(th) -> 0 magnifies any last-bit difference
 # without bound; the exact test above covers those inputs.
 @given(l1=st.floats(0.259, 0.360), l2=st.floats(0.394, 0.456), v2=st.floats(-1.0, 1.0),
        m=st.floats(0.0, 20.0))
-@settings(max_examples=300, deadline=None)
-def test_trunk_force_on_floats_agrees_with_numpy(l1, l2, v2, m):
+@settings(max_examples=200, deadline=None)
+@pytest.mark.parametrize("ulps", [0, 4, -4])
+def test_trunk_force_on_floats_agrees_with_numpy(ulps, l1, l2, v2, m):
     with np.errstate(all="ignore"):
         want = _numpy_trunk_force(l1, l2, v2, m)
-    assert trunk_force(l1, l2, v2, m) == pytest.approx(want, rel=0.0, abs=1e-9)
+    with math_off_by(ulps, tk, ff):
+        got = trunk_force(l1, l2, v2, m)
+    assert got == pytest.approx(want, rel=0.0, abs=1e-9)
 
 
 def test_sign_is_numpys():

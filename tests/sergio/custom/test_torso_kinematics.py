@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from numpy_math import numpy_math
+from swapped_math import math_off_by, numpy_math
 from sergio.custom import torso_kinematics as tk
 
 Q0 = np.linspace(tk.Q0_MIN, tk.Q0_MAX, 201)
@@ -100,11 +100,13 @@ def test_calliper_wrap_and_swap():
 # simulator and the tools with the numpy versions. Two properties, tested apart:
 # 1. the float versions do the numpy versions' operations in the same order, clamps, NaN
 #    and signed zeros included: with numpy's own cos/arccos put in for math's
-#    (numpy_math), the bits are the same. Exact is right here: one implementation of every
-#    function, in one process, whatever the CPU.
+#    (swapped_math.numpy_math), the bits are the same. Exact is right here: one
+#    implementation of every function, in one process, whatever the CPU.
 # 2. with math's functions, what actually runs, the results agree within a tolerance:
 #    numpy's SIMD arccos (AVX-512) and the C library's differ in the last bit for ~9 % of
-#    inputs, and glibc's FMA and non-FMA variants of cos/acos for a few in 10 000.
+#    inputs, and glibc's FMA and non-FMA variants of cos/acos for a few in 10 000. Run
+#    with math's results also pushed 4 ulp either way (swapped_math.math_off_by), as
+#    another machine's library might give them.
 def _same(a, b) -> bool:
     """Equal bits, or both NaN (the components never pass a NaN on)."""
     a, b = float(a), float(b)
@@ -149,9 +151,11 @@ def test_float_versions_do_numpys_operations_on_any_float(x):
     _check_same_operations([x])
 
 
-def test_numpy_math_swaps_the_functions_only_inside():
+def test_the_math_swaps_hold_only_inside():
     with numpy_math(tk) as ns:
         assert tk.math is ns and ns.acos(0.3) == float(np.arccos(0.3)) and ns.sqrt is math.sqrt
+    with math_off_by(-2, tk) as ns:
+        assert ns.acos(0.3) == math.nextafter(math.nextafter(math.acos(0.3), 0.0), 0.0)
     assert tk.math is math
 
 
@@ -162,7 +166,7 @@ def test_numpy_math_swaps_the_functions_only_inside():
 # meaningless: absolute, in rad. Each arccos is within ~2e-15 rad (4 ulp of pi) and the
 # knee chains cos, sqrt and two arccos with a gain of about 2 (thesis 3.6.1): 1e-13 rad.
 # Measured over this test's inputs: 1.6e-15 rad and 0 for the lengths with this machine's
-# libraries, 9e-15 rad and 1.3e-15 relative with math's cos and acos pushed 4 ulp off.
+# libraries, 9e-15 rad and 1.3e-15 relative with math's results pushed 4 ulp off.
 # A real mistake (a constant's sixth digit, a clamp) is >= 1e-7.
 LENGTH_RTOL, ANGLE_ATOL = 1e-14, 1e-13
 # The robot's working range: the spindle limits of its torso script (L_MIN, L_MAX). Outside
@@ -184,7 +188,8 @@ def _close(atol: float = 0.0, rtol: float = 0.0):
     return close
 
 
-def test_float_versions_with_maths_functions_agree_with_numpy():
+@pytest.mark.parametrize("ulps", [0, 4, -4])
+def test_float_versions_with_maths_functions_agree_with_numpy(ulps):
     rng = np.random.default_rng(6)
     lengths = [(float(a), float(b)) for a, b in zip(rng.permutation(L1_WORK), rng.permutation(L2_WORK))]
     angles = [(float(a), float(b)) for a, b in zip(rng.permutation(Q0_WORK), rng.permutation(Q2_WORK))]
@@ -200,7 +205,7 @@ def test_float_versions_with_maths_functions_agree_with_numpy():
                      (tk.scalar_trunk_screw_angle, tk.trunk_screw_angle, L2_WORK)]:
         cases.append((lambda x, f=f: (f(x),), lambda x, g=g: (g(x),), [(float(x),) for x in xs] + [(x,) for x in EDGES],
                       angle))
-    with np.errstate(all="ignore"):
+    with np.errstate(all="ignore"), math_off_by(ulps, tk):
         for fast, ref, args, same in cases:
             for a in args:
                 got, want = fast(*a), ref(*a)

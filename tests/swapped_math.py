@@ -1,4 +1,4 @@
-"""Run float code with numpy's transcendental functions in place of ``math``'s.
+"""Run float code with another implementation of ``math``'s transcendental functions.
 
 Some components compute on Python floats with ``math`` what a numpy version computes
 with ufuncs, doing the same operations in the same order. Bit for bit they can only be
@@ -9,6 +9,10 @@ Inside ``numpy_math(module, ...)`` each named module's ``math`` is a namespace w
 transcendental functions are numpy's ufuncs on one float, the very code the numpy
 version runs on a scalar in this process; the rest of ``math`` (``isnan``, ``inf``,
 ``sqrt``, which IEEE 754 rounds correctly everywhere) is ``math``'s own.
+
+``math_off_by(ulps, module, ...)`` stands for another machine's C library: every
+transcendental function of ``math`` returns its result moved by ``ulps`` units in the
+last place, to check that a tolerance covers what another CPU would compute.
 """
 from __future__ import annotations
 
@@ -39,21 +43,46 @@ def numpy_namespace() -> types.SimpleNamespace:
     return ns
 
 
+def off_by_namespace(ulps: int) -> types.SimpleNamespace:
+    """``math`` with its transcendental functions' results moved by ``ulps`` ulp."""
+    ns = types.SimpleNamespace(**{k: v for k, v in vars(math).items() if not k.startswith("__")})
+    towards = math.inf if ulps > 0 else -math.inf
+    for name in _UFUNCS:
+        def call(*args: float, f=getattr(math, name)) -> float:
+            y = f(*args)
+            for _ in range(abs(ulps)):
+                y = math.nextafter(y, towards)
+            return y
+        setattr(ns, name, call)
+    return ns
+
+
 @contextlib.contextmanager
 def numpy_math(*modules: types.ModuleType) -> Iterator[types.SimpleNamespace]:
     """Within the block, ``module.math`` is ``numpy_namespace()`` for each module given
     (each must use ``import math``); numpy's floating-point warnings are off, as ``math``
     raises none. Restored on exit."""
-    ns = numpy_namespace()
+    with np.errstate(all="ignore"), _swapped(numpy_namespace(), modules) as ns:
+        yield ns
+
+
+@contextlib.contextmanager
+def math_off_by(ulps: int, *modules: types.ModuleType) -> Iterator[types.SimpleNamespace]:
+    """Within the block, ``module.math`` is ``off_by_namespace(ulps)`` for each module."""
+    with _swapped(off_by_namespace(ulps), modules) as ns:
+        yield ns
+
+
+@contextlib.contextmanager
+def _swapped(ns: types.SimpleNamespace, modules: tuple[types.ModuleType, ...]
+             ) -> Iterator[types.SimpleNamespace]:
     for m in modules:
         if getattr(m, "math", None) is not math:
-            raise TypeError(f"{m.__name__} does not use 'import math': numpy_math cannot swap it")
-    saved = [(m, m.math) for m in modules]
+            raise TypeError(f"{m.__name__} does not use 'import math': its math cannot be swapped")
     try:
         for m in modules:
             m.math = ns
-        with np.errstate(all="ignore"):
-            yield ns
+        yield ns
     finally:
-        for m, original in saved:
-            m.math = original
+        for m in modules:
+            m.math = math
