@@ -120,13 +120,16 @@ def machine() -> str:
 
     lines = [f"cpu: {_cpu_model()}", f"python: {platform.python_version()}",
              f"numpy: {np.__version__}", f"libc: {' '.join(platform.libc_ver())}"]
-    try:
+    try:  # numpy's own names, not a promise (numpy.core before numpy 2)
         from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
-        lines.append("numpy simd: " + " ".join(f for f in __cpu_dispatch__ if __cpu_features__.get(f)))
-    except ImportError:  # numpy's own names, not a promise
+    except ImportError:
+        from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    lines.append("numpy simd: " + " ".join(f for f in __cpu_dispatch__ if __cpu_features__.get(f)))
+    try:
+        blas = np.show_config(mode="dicts").get("Build Dependencies", {}).get("blas", {})
+        lines.append(f"blas: {blas.get('name', '?')} {blas.get('version', '')}".rstrip())
+    except TypeError:  # numpy < 1.26 prints its configuration only
         pass
-    blas = np.show_config(mode="dicts").get("Build Dependencies", {}).get("blas", {})
-    lines.append(f"blas: {blas.get('name', '?')} {blas.get('version', '')}".rstrip())
     for var in ("NPY_DISABLE_CPU_FEATURES", "OPENBLAS_CORETYPE", "GLIBC_TUNABLES"):
         if os.environ.get(var):
             lines.append(f"{var}={os.environ[var]}")

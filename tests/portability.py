@@ -32,7 +32,10 @@ NO_FMA_LIBM = "glibc.cpu.hwcaps=-AVX2_Usable,-FMA_Usable,-AVX2,-FMA"
 
 def dispatched_features() -> list[str]:
     """The SIMD targets numpy dispatches to on this CPU, by the names this numpy uses."""
-    from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    try:
+        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+    except ImportError:  # numpy < 2
+        from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
     return [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
 
 

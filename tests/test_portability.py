@@ -3,16 +3,18 @@ kernels, in the processes the suite starts."""
 import os
 import subprocess
 import sys
+from pathlib import Path
 
 import portability
 
-SHOW = ("from numpy._core._multiarray_umath import __cpu_dispatch__ as d, __cpu_features__ as f; "
-        "print(' '.join(x for x in d if f.get(x)))")
+TESTS = str(Path(portability.__file__).parent)
+SHOW = ("import sys; sys.path.insert(0, sys.argv[1]); import portability; "
+        "print(' '.join(portability.dispatched_features()))")
 
 
 def _dispatched_under(profile: str) -> list[str]:
     env = {**os.environ, **portability.profile_env(profile)}
-    return subprocess.run([sys.executable, "-c", SHOW], env=env, capture_output=True, text=True,
+    return subprocess.run([sys.executable, "-c", SHOW, TESTS], env=env, capture_output=True, text=True,
                           check=True).stdout.split()
 
 
