@@ -199,12 +199,14 @@ def test_float_versions_with_maths_functions_agree_with_numpy(ulps):
     cases = [(tk.scalar_clamp_angles, tk.clamp_angles, angles + edges, _same),
              (tk.scalar_spindle_lengths, tk.spindle_lengths, angles + edges, length),
              (tk.scalar_joint_angles, tk.joint_angles, lengths + edges, angle)]
+    one = [(x,) for x in EDGES]
     for f, g, xs in [(tk.scalar_knee_angle, tk.knee_angle, Q0_WORK),
-                     (tk.scalar_ankle_from_gas_spring, tk.ankle_from_gas_spring, tk.leg_gas_spring_length(Q0_WORK)),
-                     (tk.scalar_hip_from_gas_spring, tk.hip_from_gas_spring, tk.trunk_gas_spring_length(Q2_WORK)),
+                     (tk.scalar_ankle_from_gas_spring, tk.ankle_from_gas_spring,
+                      tk.leg_gas_spring_length(Q0_WORK)),
+                     (tk.scalar_hip_from_gas_spring, tk.hip_from_gas_spring,
+                      tk.trunk_gas_spring_length(Q2_WORK)),
                      (tk.scalar_trunk_screw_angle, tk.trunk_screw_angle, L2_WORK)]:
-        cases.append((lambda x, f=f: (f(x),), lambda x, g=g: (g(x),), [(float(x),) for x in xs] + [(x,) for x in EDGES],
-                      angle))
+        cases.append((lambda x, f=f: (f(x),), lambda x, g=g: (g(x),), [(float(x),) for x in xs] + one, angle))
     with np.errstate(all="ignore"), math_off_by(ulps, tk):
         for fast, ref, args, same in cases:
             for a in args:
