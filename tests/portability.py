@@ -30,23 +30,34 @@ ROOT = Path(__file__).resolve().parents[1]
 NO_FMA_LIBM = "glibc.cpu.hwcaps=-AVX2_Usable,-FMA_Usable,-AVX2,-FMA"
 
 
-def dispatched_features() -> list[str]:
-    """The SIMD targets numpy dispatches to on this CPU, by the names this numpy uses."""
+def _umath():
     try:
-        from numpy._core._multiarray_umath import __cpu_dispatch__, __cpu_features__
+        from numpy._core import _multiarray_umath
     except ImportError:  # numpy < 2
-        from numpy.core._multiarray_umath import __cpu_dispatch__, __cpu_features__
-    return [f for f in __cpu_dispatch__ if __cpu_features__.get(f)]
+        from numpy.core import _multiarray_umath
+    return _multiarray_umath
+
+
+def dispatch_targets() -> list[str]:
+    """The SIMD targets this numpy build can dispatch to, by the names it uses (whatever
+    this CPU has and this process's NPY_DISABLE_CPU_FEATURES leaves on)."""
+    return list(_umath().__cpu_dispatch__)
+
+
+def enabled_targets() -> list[str]:
+    """The dispatch targets this process uses: on this CPU and not disabled."""
+    features = _umath().__cpu_features__
+    return [f for f in dispatch_targets() if features.get(f)]
 
 
 def profile_env(name: str) -> dict[str, str]:
     """The environment variables of one profile (see the module docstring)."""
-    found = dispatched_features()
+    targets = dispatch_targets()
     if name == "avx2":
-        return {"NPY_DISABLE_CPU_FEATURES": " ".join(f for f in found if "512" in f or f == "X86_V4"),
+        return {"NPY_DISABLE_CPU_FEATURES": " ".join(f for f in targets if "512" in f or f == "X86_V4"),
                 "OPENBLAS_CORETYPE": "Haswell"}
     if name == "sse":
-        return {"NPY_DISABLE_CPU_FEATURES": " ".join(found), "OPENBLAS_CORETYPE": "Sandybridge",
+        return {"NPY_DISABLE_CPU_FEATURES": " ".join(targets), "OPENBLAS_CORETYPE": "Sandybridge",
                 "GLIBC_TUNABLES": NO_FMA_LIBM}
     raise ValueError(f"unknown profile {name!r}: avx2, sse or all")
 
