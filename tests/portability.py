@@ -15,7 +15,7 @@ Every one of these changes last bits (numpy's SIMD arccos and libm's acos differ
 of inputs; FMA and non-FMA BLAS and libm kernels too), never a discrete result. The
 suite must pass under each, as it must on any machine. Set the variables by hand for
 other combinations; numpy names its features differently across versions, so the
-disable lists are taken from the running numpy.
+disable lists are taken from the installed numpy build.
 """
 from __future__ import annotations
 
