@@ -40,6 +40,7 @@ import io
 import os
 import sys
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -68,33 +69,33 @@ def record(out: Path, scenario: str, script: Path) -> None:
     (out / MACHINE).write_text(machine())
     os.chdir(out)
     state = open("state.txt", "w")
-    original = cli.Run.start_recording
 
-    def start_recording(run: cli.Run) -> None:
-        original(run)
-        sim = run.engine.components["Soem"].sim
-        h = hashlib.sha256()
-        count = [0]
+    def setup(session: Any) -> None:
+        def hook_state() -> None:   # at the first run, when the bus exists
+            sim = session.engine.components["Soem"].sim
+            h = hashlib.sha256()
+            count = [0]
 
-        def hook(t: float) -> None:
-            for p in sim.plants.values():
-                for attr in ("x", "pose", "l", "v", "tau", "slipping", "brakes"):
-                    a = getattr(p, attr, None)
-                    if a is not None:
-                        h.update(np.asarray(a).tobytes())
-            for s in sim.slaves:
-                for attr in ("temperatures", "_enc_counter", "channel_currents", "digital_outs",
-                             "positions", "goals", "outputs"):
-                    a = getattr(s, attr, None)
-                    if a is not None:
-                        h.update(repr(a).encode())
-            h.update(repr(sim.frames_lost).encode())
-            count[0] += 1
-            if count[0] % 100 == 0:
-                state.write(f"{t!r} {h.hexdigest()}\n")
-        run.engine.tick_hooks.append(hook)
+            def hook(t: float) -> None:
+                for p in sim.plants.values():
+                    for attr in ("x", "pose", "l", "v", "tau", "slipping", "brakes"):
+                        a = getattr(p, attr, None)
+                        if a is not None:
+                            h.update(np.asarray(a).tobytes())
+                for s in sim.slaves:
+                    for attr in ("temperatures", "_enc_counter", "channel_currents", "digital_outs",
+                                 "positions", "goals", "outputs"):
+                        a = getattr(s, attr, None)
+                        if a is not None:
+                            h.update(repr(a).encode())
+                h.update(repr(sim.frames_lost).encode())
+                count[0] += 1
+                if count[0] % 100 == 0:
+                    state.write(f"{t!r} {h.hexdigest()}\n")
+            session.engine.tick_hooks.append(hook)
+            session.on_run.remove(hook_state)
+        session.on_run.append(hook_state)
 
-    cli.Run.start_recording = start_recording  # type: ignore[method-assign]
     argv = [str(script), "--record", "rec.csv", "--quiet"]
     if scenario == "clean":
         argv += ["--duration", "10", "--seed", "0"]
@@ -107,9 +108,8 @@ def record(out: Path, scenario: str, script: Path) -> None:
     buf = io.StringIO()
     try:
         with contextlib.redirect_stdout(buf):
-            rc = cli.main(argv)
+            rc = cli.main(argv, setup=setup)
     finally:
-        cli.Run.start_recording = original  # type: ignore[method-assign]
         state.close()
     Path("stdout.txt").write_text(buf.getvalue() + f"exit status {rc}\n")
 

@@ -202,8 +202,9 @@ def _on_sigterm(signum: int, frame: Any) -> None:
     raise _Terminated()
 
 
-def main(argv: list[str] | None = None) -> int:
-    """Entry point of the ``deployer`` command; returns the exit status."""
+def main(argv: list[str] | None = None, setup: Any = None) -> int:
+    """Entry point of the ``deployer`` command; returns the exit status. ``setup`` is
+    called with the Session before the scripts run (a tool adding a tick hook, say)."""
     p = _parser()
     args = p.parse_args(argv)
     if args.version:
@@ -226,7 +227,7 @@ def main(argv: list[str] | None = None) -> int:
     log.setLevel(level)
     previous = signal.signal(signal.SIGTERM, _on_sigterm) if _main_thread() else None
     try:
-        return _main(args)
+        return _main(args, setup)
     finally:
         log.setLevel(saved)
         if previous is not None:
@@ -238,7 +239,7 @@ def _main_thread() -> bool:
     return threading.current_thread() is threading.main_thread()
 
 
-def _main(args: argparse.Namespace) -> int:
+def _main(args: argparse.Namespace, setup: Any = None) -> int:
     scripts = [*args.scripts, *args.more_scripts]
     if not scripts and not args.interactive:
         print("deployer: no script given (see deployer --help)", file=sys.stderr)
@@ -250,6 +251,8 @@ def _main(args: argparse.Namespace) -> int:
         session.engine.start_profile()
     if not args.quiet:
         session.progress = Progress
+    if setup is not None:
+        setup(session)
     interrupted: KeyboardInterrupt | None = None
     try:
         for item in args.set:
