@@ -23,7 +23,8 @@ FORCE_TO_VOLT = 0.00025156
 def trunk_force(l1: float, l2: float, v2: float, mass_arms: float) -> float:
     """Lead-screw force (N) that holds the trunk at spindle lengths (l1, l2) moving at v2;
     NaN when l2 is outside the trunk screw's geometry."""
-    # on floats (tk.scalar_*, _sign): numpy's bits without a numpy call per scalar
+    # on floats (tk.scalar_*, _sign): numpy's operations, without a numpy call per scalar
+    # (within a few ulp of numpy where libm and numpy's SIMD kernels disagree)
     l1, l2, v2 = float(l1), float(l2), float(v2)
     q0, q1, q2 = tk.scalar_joint_angles(l1, l2)
     sin_th = math.sin(tk.scalar_trunk_screw_angle(l2))

@@ -177,10 +177,11 @@ def trunk_screw_angle(l2: FloatOrArray) -> FloatOrArray:
 
 # -- the same relations on one float ------------------------------------------------------
 # The components convert one sample per tick, and numpy costs about a microsecond a call
-# on a scalar (np.clip several): these use ``math`` with the same operations in the same
-# order, so the same bits (numpy's cos, arccos and sqrt equal math's on the machines this
-# was checked on; tests/sergio/custom/test_torso_kinematics.py compares them). They take
-# and return Python floats; NaN propagates as in the numpy versions.
+# on a scalar (np.clip several): these use ``math`` with numpy's operations in the same
+# order. Where the C library and numpy's SIMD kernels agree, the bits are numpy's; where
+# they do not (numpy's AVX-512 arccos differs from libm's in the last bit for about 9 % of
+# inputs), the results are within a few ulp (tests/sergio/custom/test_torso_kinematics.py
+# checks both). They take and return Python floats; NaN propagates as in numpy.
 
 def _clip(x: float, lo: float, hi: float) -> float:
     """``np.clip`` of one float (lo < hi, neither zero): NaN stays NaN."""
