@@ -294,8 +294,16 @@ def main(argv: list[str] | None = None) -> int:
     BatchOptions.add_arguments(ap)
     args = ap.parse_args(argv)
     logging.basicConfig(level=logging.WARNING, format="[deployer] %(message)s")
-    logging.getLogger("deployer").setLevel(logging.ERROR)   # the table says what happened
+    logger = logging.getLogger("deployer")
+    level = logger.level
+    logger.setLevel(logging.ERROR)   # the table says what happened
+    try:
+        return _campaign(args)
+    finally:
+        logger.setLevel(level)
 
+
+def _campaign(args: argparse.Namespace) -> int:
     parts = {"base": [BASE], "torso": [TORSO], "robot": list(COMPARED),
              "all": [BASE, TORSO, *COMPARED]}[args.part]
     words = [w.strip() for w in args.only.split(",")] if args.only else []
