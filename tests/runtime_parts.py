@@ -89,3 +89,18 @@ class Delay(TaskContext):
         status, v = self.inp.read()
         if status == NewData:
             self.state_ = v
+
+
+#: A periodic ramp feeding an event-driven sink (USER:: types of tests/user_components.py):
+#: the command-line tests' smallest deployment.
+CHAIN = """
+loadComponent("Ramp", "USER::Ramp")
+setActivity("Ramp", 0.001, HighestPriority, ORO_SCHED_RT)
+Ramp.slope = array(2.0)
+loadComponent("Sink", "USER::Sink")
+setActivity("Sink", 0.0, HighestPriority, ORO_SCHED_RT)
+Ramp.configure
+Sink.configure()
+connect("Sink.in", "Ramp.out", ConnPolicy())
+Ramp.start(); Sink.start();;
+"""

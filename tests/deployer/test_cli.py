@@ -7,6 +7,7 @@ import textwrap
 import pytest
 
 from deployer.cli import main
+from runtime_parts import CHAIN
 
 HEAD = 'import("user_components")\nrequire("print")\n'
 
@@ -23,17 +24,6 @@ def write(tmp_path, name, text):
     return str(p)
 
 
-CHAIN = """
-loadComponent("Ramp", "USER::Ramp")
-setActivity("Ramp", 0.001, HighestPriority, ORO_SCHED_RT)
-Ramp.slope = array(2.0)
-loadComponent("Sink", "USER::Sink")
-setActivity("Sink", 0.0, HighestPriority, ORO_SCHED_RT)
-Ramp.configure
-Sink.configure()
-connect("Sink.in", "Ramp.out", ConnPolicy())
-Ramp.start(); Sink.start();;
-"""
 
 
 def test_runs_a_chain_for_a_duration(tmp_path, capsys):

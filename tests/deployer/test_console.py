@@ -7,16 +7,7 @@ from deployer.console import Console
 
 
 def test_console_session(tmp_path):
-    p = tmp_path / "s.ops"
-    p.write_text(textwrap.dedent("""
-        import("user_components")
-        loadComponent("Ramp", "USER::Ramp")
-        setActivity("Ramp", 0.001, HighestPriority, ORO_SCHED_RT)
-        Ramp.configure()
-        Ramp.start()
-    """))
-    session = Session()
-    session.load(p)
+    session = _ramp(tmp_path)
     commands = "ls\nls Ramp\nrun 0.01\nRamp.out\ncd Ramp\nstop_at = 1.5\nstop_at\nRamp.nope\nquit\n"
     out = io.StringIO()
     Console(session, io.StringIO(commands), out).loop()

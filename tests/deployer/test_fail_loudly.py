@@ -15,26 +15,15 @@ from pathlib import Path
 import pytest
 
 from deployer.cli import main, parse_value
+from runtime_parts import CHAIN
 
 ROOT = Path(__file__).resolve().parents[2]
-CHAIN = """import("user_components")
-loadComponent("Ramp", "USER::Ramp")
-setActivity("Ramp", 0.001, HighestPriority, ORO_SCHED_RT)
-Ramp.slope = array(2.0)
-loadComponent("Sink", "USER::Sink")
-setActivity("Sink", 0.0, HighestPriority, ORO_SCHED_RT)
-Ramp.configure
-Sink.configure
-connect("Sink.in", "Ramp.out", ConnPolicy())
-Ramp.start
-Sink.start
-"""
 
 
 @pytest.fixture
 def chain(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    (tmp_path / "chain.ops").write_text(CHAIN)
+    (tmp_path / "chain.ops").write_text('import("user_components")\n' + CHAIN)
     return "chain.ops"
 
 
@@ -92,7 +81,7 @@ def test_impossible_times_and_places_are_refused_before_deploying(chain, capsys,
 
 @pytest.mark.parametrize("period", ["0.0/0.0", "-0.001", "0.0000001"])
 def test_set_activity_refuses_nan_negative_and_sub_microsecond_periods(chain, capsys, period):
-    Path("bad.ops").write_text(CHAIN.replace('setActivity("Ramp", 0.001,', f'setActivity("Ramp", {period},'))
+    Path("bad.ops").write_text('import("user_components")\n' + CHAIN.replace('setActivity("Ramp", 0.001,', f'setActivity("Ramp", {period},'))
     status, err = run(["bad.ops", "--duration", "0.01"], capsys)
     assert status == 2 and "the period must be 0 (event-driven) or a finite number of seconds of at least 1e-06" in err
 
