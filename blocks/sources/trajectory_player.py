@@ -193,6 +193,9 @@ class TrajectoryPlayer(TaskContext):
         self._load()  # only if a property changed since configure
         self.t_start = self.time()
         self.finished = False
+        end = self.source.end()
+        if end is not None and not self.loop and self.engine is not None:
+            self.engine.expected_end = self.t_start + end    # the run's ETA
         return True
 
     def update_hook(self) -> None:

@@ -121,3 +121,13 @@ def test_the_source_cannot_change_while_playing(csv_file):
     assert h.comp.file == csv_file and h.comp.trajectory == ""
     h.step(3)
     assert len(h.outputs("out")) == 3
+
+
+def test_a_trajectory_that_ends_tells_the_engine_when_for_the_progress_eta():
+    from blocks.sources.trajectory_player import register_trajectory
+    register_trajectory("eta_test", (np.array([0.0, 2.5]), np.array([[0.0], [1.0]])))
+    h = Harness(TrajectoryPlayer, {"vector_size": 1, "trajectory": "eta_test"}, period=0.001)
+    assert h.engine.expected_end == pytest.approx(2.5)
+    looping = Harness(TrajectoryPlayer, {"vector_size": 1, "trajectory": "eta_test", "loop": True},
+                      period=0.001)
+    assert looping.engine.expected_end is None
