@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from .errors import DeployerError
-from .properties import coerce, describe
+from .types import coerce, describe
 
 _HINTS = {float: "double", int: "int", bool: "bool", str: "string",
           "float": "double", "int": "int", "bool": "bool", "str": "string"}

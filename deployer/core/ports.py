@@ -3,13 +3,13 @@ from __future__ import annotations
 
 import logging
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from enum import IntEnum
 from typing import TYPE_CHECKING, Any
 
-from .errors import ConnectionError_
+from .errors import ConnectionError_, PropertyTypeError
 from .samples import RULE_LONG, RULE_SHORT
-from .types import lookup_type
+from .types import lookup_type, register_type
 
 if TYPE_CHECKING:
     from .component import TaskContext
@@ -270,3 +270,14 @@ class Input(Decl):
 
 class Output(Decl):
     """Declare an output port on a component class."""
+
+
+def _coerce_policy(value: Any, what: str) -> ConnPolicy:
+    if not isinstance(value, ConnPolicy):
+        from .types import describe
+        raise PropertyTypeError(f"{what} expects ConnPolicy, got {describe(value)}")
+    return replace(value)
+
+
+# a script value type (``var ConnPolicy cp``), never a property's or a port's
+register_type("ConnPolicy", ConnPolicy, coerce=_coerce_policy)

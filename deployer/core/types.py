@@ -1,4 +1,5 @@
-"""The type registry: every value type a port or property can carry, by its RTT name."""
+"""The one registry of value types: every type a port, a property or a script variable can
+carry, by its RTT name, with its default and how a written value becomes one."""
 from __future__ import annotations
 
 import math
@@ -9,15 +10,20 @@ from typing import Any
 import numpy as np
 
 from . import msgs
-from .errors import not_found
+from .errors import PropertyTypeError, not_found
 
 
 @dataclass(frozen=True)
 class TypeInfo:
-    """What the runtime knows of one value type."""
+    """What the runtime knows of one value type: its default, and, for the types a
+    property or a script variable may have, how a written value becomes one."""
     name: str
     default: Callable[[], Any]
-    sized: bool = False  # a vector whose length is checked at connect time
+    sized: bool = False  # a vector whose length matters to a reader (core/samples.py)
+    #: ``coerce(value, what)``: the value as this type (a fresh copy of a container), or
+    #: PropertyTypeError naming ``what``; None for message types, which are not written
+    #: by scripts.
+    coerce: Callable[[Any, str], Any] | None = None
 
 
 _REGISTRY: dict[str, TypeInfo] = {}
@@ -25,9 +31,9 @@ _ALIASES: dict[str, str] = {}
 
 
 def register_type(name: str, default: Callable[[], Any], sized: bool = False,
-                  aliases: tuple[str, ...] = ()) -> TypeInfo:
+                  aliases: tuple[str, ...] = (), coerce: Callable[[Any, str], Any] | None = None) -> TypeInfo:
     """Register a value type under its RTT name (and aliases such as the ROS package path)."""
-    info = TypeInfo(name, default, sized)
+    info = TypeInfo(name, default, sized, coerce)
     _REGISTRY[name] = info
     for alias in aliases:
         _ALIASES[alias] = name
@@ -41,6 +47,78 @@ def lookup_type(name: str) -> TypeInfo:
         return _REGISTRY[name]
     except KeyError:
         raise not_found("type", name, "the type registry", [*_REGISTRY, *_ALIASES]) from None
+
+
+def value_type_names() -> list[str]:
+    """The names (and aliases) a property or a script variable may be declared with."""
+    names = [n for n, t in _REGISTRY.items() if t.coerce is not None]
+    return names + [a for a, n in _ALIASES.items() if _REGISTRY[n].coerce is not None]
+
+
+def coerce(type_name: str, value: Any, what: str) -> Any:
+    """``value`` as a value of ``type_name`` (a property's or variable's type), or
+    PropertyTypeError naming ``what`` and what was expected."""
+    info = lookup_type(type_name)
+    if info.coerce is None:
+        raise PropertyTypeError(f"{what}: {type_name} is a message type, not a value type")
+    try:
+        return info.coerce(value, what)
+    except PropertyTypeError as exc:   # say the type as the caller named it (array, not doubles)
+        if type_name != info.name:
+            raise PropertyTypeError(str(exc).replace(f"expects {info.name},", f"expects {type_name},", 1)) from None
+        raise
+
+
+def describe(value: Any) -> str:
+    """A short human description of a value's type and size, for error messages."""
+    if isinstance(value, (bool, np.bool_)):
+        return f"bool {bool(value)}"
+    if isinstance(value, (int, np.integer)):
+        return f"int {value}"
+    if isinstance(value, (float, np.floating)):
+        return f"double {value}"
+    if isinstance(value, str):
+        return f"string {value!r}"
+    if isinstance(value, (list, tuple, np.ndarray)):
+        # the element that is not a number, so that "1e308" read as a string shows
+        odd = [v for v in value if not _is_number(v)][:1]
+        return f"a list of {len(value)} elements" + (f" (one is {describe(odd[0])})" if odd else "")
+    return type(value).__name__
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, (bool, np.bool_))
+
+
+def _is_integral(v: Any) -> bool:
+    return _is_number(v) and float(v).is_integer()
+
+
+def _value_type(name: str, accept: Callable[[Any], bool], convert: Callable[[Any], Any],
+                default: Callable[[], Any], aliases: tuple[str, ...] = (), sized: bool = False) -> None:
+    def coerce_(value: Any, what: str) -> Any:
+        if accept(value):
+            return convert(value)
+        raise PropertyTypeError(f"{what} expects {name}, got {describe(value)}")
+    register_type(name, default, sized, aliases, coerce_)
+
+
+def _is_seq(v: Any) -> bool:
+    return isinstance(v, (list, tuple, np.ndarray))
+
+
+# the script and property types; a sample on a port of type doubles is a float vector
+_value_type("double", _is_number, float, float, aliases=("float",))
+_value_type("int", _is_integral, int, int)
+_value_type("uint", lambda v: _is_integral(v) and v >= 0, int, int)
+_value_type("bool", lambda v: isinstance(v, (bool, np.bool_)), bool, bool)
+_value_type("string", lambda v: isinstance(v, str), str, str)
+# a scalar for a size-1 array is unambiguous (RTT promotes nothing)
+_value_type("doubles", lambda v: _is_number(v) or (_is_seq(v) and all(_is_number(x) for x in v)),
+            lambda v: np.array([float(v)]) if _is_number(v) else np.array(v, dtype=float),
+            lambda: np.zeros(0), aliases=("array", "std::vector<double>"), sized=True)
+_value_type("ints", lambda v: _is_seq(v) and all(_is_integral(x) for x in v), lambda v: [int(x) for x in v], list)
+_value_type("strings", lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v), list, list)
 
 
 def all_finite(x: Any) -> bool:
@@ -60,11 +138,6 @@ def type_names() -> list[str]:
     return sorted(_REGISTRY)
 
 
-register_type("doubles", lambda: np.zeros(0), sized=True, aliases=("array", "std::vector<double>"))
-register_type("double", float)
-register_type("int", int)
-register_type("bool", bool)
-register_type("string", str)
 for _cls, _ros in [
     (msgs.EncoderMsg, "soem_beckhoff_drivers/EncoderMsg"),
     (msgs.AnalogMsg, "soem_beckhoff_drivers/AnalogMsg"),

@@ -8,7 +8,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from deployer.core.errors import DeployerError, LookupFailed, suggest
-from deployer.core.properties import PropertySlot, coerce, describe
+from deployer.core.properties import PropertySlot
+from deployer.core.types import coerce, describe
 from deployer.core.service import Service
 
 from . import ast, values

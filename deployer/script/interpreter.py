@@ -10,7 +10,7 @@ import numpy as np
 
 from deployer.core.component import TaskContext
 from deployer.core.errors import DeployerError
-from deployer.core.properties import describe
+from deployer.core.types import describe
 
 from . import ast, values
 from .errors import ScriptError, Source

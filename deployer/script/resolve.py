@@ -17,7 +17,8 @@ from deployer.core.errors import DeployerError, LookupFailed, suggest
 from deployer.core.lifecycle import State
 from deployer.core.operations import Operation
 from deployer.core.ports import InputPort, OutputPort, Port
-from deployer.core.properties import PropertySlot, describe
+from deployer.core.properties import PropertySlot
+from deployer.core.types import describe
 from deployer.core.service import Service
 
 from .values import CONSTANTS

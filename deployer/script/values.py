@@ -14,9 +14,10 @@ import numpy as np
 from deployer.core.activity import PRIORITIES, SCHEDULERS
 from deployer.core.errors import DeployerError, PropertyTypeError
 from deployer.core.ports import ConnPolicy
-from deployer.core.properties import coerce, describe
+from deployer.core.types import coerce, describe, lookup_type
 
-#: Script type names accepted after ``var``, mapped to the type they hold.
+#: Script type names accepted after ``var``, mapped to the type they hold: the value types
+#: of the registry (core/types.py) as properties name them, and ConnPolicy.
 TYPE_NAMES = {"double": "double", "float": "double", "int": "int", "uint": "uint",
               "bool": "bool", "string": "string", "array": "array", "strings": "strings",
               "ints": "ints", "ConnPolicy": "ConnPolicy"}
@@ -47,21 +48,12 @@ def is_int(v: Any) -> bool:
 
 def default(type_name: str) -> Any:
     """The value of ``var TYPE x`` without an initial value."""
-    t = TYPE_NAMES[type_name]
-    if t == "ConnPolicy":
-        return ConnPolicy()
-    return {"double": 0.0, "int": 0, "uint": 0, "bool": False, "string": "",
-            "array": np.zeros(0), "strings": [], "ints": []}[t]
+    return lookup_type(TYPE_NAMES[type_name]).default()
 
 
 def convert(type_name: str, value: Any, what: str) -> Any:
     """``value`` as a fresh value of script type ``type_name`` (copies arrays, lists, structs)."""
-    t = TYPE_NAMES[type_name]
-    if t == "ConnPolicy":
-        if not isinstance(value, ConnPolicy):
-            raise PropertyTypeError(f"{what} expects ConnPolicy, got {describe(value)}")
-        return dataclasses.replace(value)
-    return coerce(t, value, what)
+    return coerce(TYPE_NAMES[type_name], value, what)
 
 
 def type_of(value: Any) -> str:

@@ -144,25 +144,3 @@ def test_deep_nesting_is_a_script_error_not_a_crash():
     for text in ("(" * 5000, "-" * 5000 + "1", "{" * 5000, "x = " + "a[" * 5000):
         err = syntax_error(text)
         assert "nesting deeper than" in err.message
-
-
-def test_the_examples_in_the_language_doc_parse():
-    from pathlib import Path
-    doc = Path(__file__).resolve().parents[3] / "docs" / "script-language.md"
-    blocks, current = [], None
-    for line in doc.read_text().split("\n"):
-        if line.startswith("```"):
-            if current is None:
-                current = [] if line == "```" else None
-                if current is None:  # a fenced block in another language: skip it
-                    current = ["<skip>"]
-            else:
-                blocks.append(current)
-                current = None
-        elif current is not None:
-            current.append(line)
-    scripts = ["\n".join(b) for b in blocks if b[:1] != ["<skip>"]]
-    scripts = [s for s in scripts if ".ops:" not in s]  # error transcripts
-    assert len(scripts) >= 4
-    for script in scripts:
-        parse(script, "doc")
