@@ -209,22 +209,14 @@ class Controller(TaskContext):
         return transfer_function(float(self.gains[element]), self.chain(), element, self.sampling_time)
 
     def _make_ports(self, sizes: list[int], nffw: int) -> None:
-        wanted = {f"ref_in{i + 1}": s for i, s in enumerate(sizes)}
-        wanted.update({f"ffw_in{j + 1}": self.n for j in range(nffw)})
-        for name in [p for p in self.ports if p.startswith(("ref_in", "ffw_in"))]:
-            if wanted.get(name) != self.ports[name].size:
-                self.remove_port(name)
-        for name, size in wanted.items():
-            if name not in self.ports:  # a reconfigure keeps the connections of kept ports
-                what = "reference" if name.startswith("ref") else "feedforward effort"
-                self.add_input(name, "doubles", size=size, doc=what)
-        self.ref_ports = [self.ports[f"ref_in{i + 1}"] for i in range(len(sizes))]
-        self.ffw_ports = [self.ports[f"ffw_in{j + 1}"] for j in range(nffw)]
+        # a reconfigure keeps the ports (and connections) it declares again the same way
+        self.ref_ports = [self.add_input(f"ref_in{i + 1}", "doubles", size=s, doc="reference")
+                          for i, s in enumerate(sizes)]
+        self.ffw_ports = [self.add_input(f"ffw_in{j + 1}", "doubles", size=self.n, doc="feedforward effort")
+                          for j in range(nffw)]
 
     def cleanup_hook(self) -> None:
-        for port in [*self.ref_ports, *self.ffw_ports]:
-            self.remove_port(port.name)
-        self.ref_ports, self.ffw_ports = [], []
+        self.ref_ports, self.ffw_ports = [], []   # the core removes the ports configure made
 
     # -- running -----------------------------------------------------------------------
     def start_hook(self) -> bool:

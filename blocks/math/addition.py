@@ -6,7 +6,6 @@ import numpy as np
 from deployer.core import NewData, NoData, Property, TaskContext, component
 from deployer.core.samples import conform
 
-from ._support import DynamicInterface
 
 MAX_INPUTS = 10
 
@@ -30,19 +29,16 @@ class Addition(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.dynamic = DynamicInterface(self)
         self.inputs: list = []
         self.held: list[np.ndarray] = []
 
     def configure_hook(self) -> bool:
         size = self.vectorsize
-        self.dynamic.begin()
-        self.inputs = [self.dynamic.input("in1_ev", "doubles", event=True, size=size,
+        self.inputs = [self.add_input("in1_ev", "doubles", event=True, size=size,
                                           doc="first summand; new data triggers the sum")]
-        self.inputs += [self.dynamic.input(f"in{i}", "doubles", size=size, doc=f"summand {i}")
+        self.inputs += [self.add_input(f"in{i}", "doubles", size=size, doc=f"summand {i}")
                         for i in range(2, self.numberofinputs + 1)]
-        self.out = self.dynamic.output("out", "doubles", size=size, doc="element-wise sum")
-        self.dynamic.end()
+        self.out = self.add_output("out", "doubles", size=size, doc="element-wise sum")
         return True
 
     def start_hook(self) -> bool:
@@ -67,5 +63,4 @@ class Addition(TaskContext):
         self.out.write(first.copy() if total is None else total)
 
     def cleanup_hook(self) -> None:
-        self.dynamic.clear()
         self.inputs = []

@@ -6,7 +6,6 @@ import numpy as np
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.samples import conform
 
-from ._support import DynamicInterface
 
 
 @component("MATH::Demux")
@@ -25,19 +24,16 @@ class Demux(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.dynamic = DynamicInterface(self)
         self.outputs: list = []
 
     def configure_hook(self) -> bool:
         sizes = list(self.output_sizes)
         self.total = sum(sizes)
         self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
-        self.dynamic.begin()
-        self.in_ = self.dynamic.input("in", "doubles", event=True, size=self.total,
+        self.in_ = self.add_input("in", "doubles", event=True, size=self.total,
                                       doc="vector to split (sum of output_sizes)")
-        self.outputs = [self.dynamic.output(f"out{i}", "doubles", size=s, doc=f"part {i}")
+        self.outputs = [self.add_output(f"out{i}", "doubles", size=s, doc=f"part {i}")
                         for i, s in enumerate(sizes, start=1)]
-        self.dynamic.end()
         return True
 
     def update_hook(self) -> None:
@@ -49,5 +45,4 @@ class Demux(TaskContext):
             port.write(x[self.bounds[i]:self.bounds[i + 1]].copy())
 
     def cleanup_hook(self) -> None:
-        self.dynamic.clear()
         self.outputs = []

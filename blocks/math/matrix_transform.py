@@ -8,7 +8,6 @@ import numpy as np
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.samples import conform
 
-from ._support import DynamicInterface
 
 
 @component("MATH::MatrixTransform")
@@ -33,16 +32,13 @@ class MatrixTransform(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.dynamic = DynamicInterface(self)
         self.matrix = np.zeros((0, 0))
         self._dot = None
 
     def configure_hook(self) -> bool:
-        self.dynamic.begin()
         for i in range(1, self.Nrows + 1):
-            self.dynamic.property(f"function{i}", "array", [], f"row {i} of the matrix (Ncolumns "
+            self.add_property(f"function{i}", "array", [], f"row {i} of the matrix (Ncolumns "
                                   "entries)", unit="out unit / in unit", size="Ncolumns")
-        self.dynamic.end()
         self._row_names = [f"function{i}" for i in range(1, self.Nrows + 1)]
         self._row_getter = operator.attrgetter(*self._row_names)  # all rows in one call
         return True
@@ -77,6 +73,3 @@ class MatrixTransform(TaskContext):
         # x contiguous: the same gemv arguments both ways (a strided x may make @ skip BLAS)
         self.out.write(self._dot(x) if self._dot is not None and x.flags.c_contiguous
                        else self.matrix @ x)
-
-    def cleanup_hook(self) -> None:
-        self.dynamic.clear()

@@ -6,7 +6,6 @@ import numpy as np
 from deployer.core import NewData, NoData, Property, TaskContext, component
 from deployer.core.samples import conform
 
-from ._support import DynamicInterface
 
 
 @component("MATH::Mux")
@@ -26,19 +25,16 @@ class Mux(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.dynamic = DynamicInterface(self)
         self.inputs: list = []
         self.held: list[np.ndarray] = []
 
     def configure_hook(self) -> bool:
         sizes = self.sizes = list(self.input_sizes)
-        self.dynamic.begin()
-        self.inputs = [self.dynamic.input("in1", "doubles", event=True, size=sizes[0],
+        self.inputs = [self.add_input("in1", "doubles", event=True, size=sizes[0],
                                           doc="first part; new data triggers the output")]
-        self.inputs += [self.dynamic.input(f"in{i}", "doubles", size=s, doc=f"part {i}")
+        self.inputs += [self.add_input(f"in{i}", "doubles", size=s, doc=f"part {i}")
                         for i, s in enumerate(sizes[1:], start=2)]
-        self.out = self.dynamic.output("out", "doubles", size=sum(sizes), doc="in1, in2, ... concatenated")
-        self.dynamic.end()
+        self.out = self.add_output("out", "doubles", size=sum(sizes), doc="in1, in2, ... concatenated")
         return True
 
     def start_hook(self) -> bool:
@@ -57,5 +53,4 @@ class Mux(TaskContext):
         self.out.write(np.concatenate(self.held))
 
     def cleanup_hook(self) -> None:
-        self.dynamic.clear()
         self.inputs = []

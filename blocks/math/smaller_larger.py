@@ -7,7 +7,7 @@ from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.msgs import Bool
 from deployer.core.samples import conform
 
-from ._support import DynamicInterface, one_per_element
+from ._support import one_per_element
 
 _ONE_PER_ELEMENT = one_per_element("input_sizes")
 
@@ -41,7 +41,6 @@ class SmallerLarger(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.dynamic = DynamicInterface(self)
         self.inputs: list = []
         self.outputs: list = []
         self.spans: list[tuple[int, int]] = []
@@ -49,16 +48,14 @@ class SmallerLarger(TaskContext):
     def configure_hook(self) -> bool:
         sizes = list(self.input_sizes)
         total = sum(sizes)
-        self.dynamic.begin()
-        self.inputs = [self.dynamic.input(f"in{i}", "doubles", event=True, size=s, doc=f"signal {i}")
+        self.inputs = [self.add_input(f"in{i}", "doubles", event=True, size=s, doc=f"signal {i}")
                        for i, s in enumerate(sizes, start=1)]
         if self.direct_to_ROS:
-            self.outputs = [self.dynamic.output(f"outmsg{k}", "std_msgs/Bool", doc=f"comparison of element {k}")
+            self.outputs = [self.add_output(f"outmsg{k}", "std_msgs/Bool", doc=f"comparison of element {k}")
                             for k in range(1, total + 1)]
         else:
-            self.outputs = [self.dynamic.output(f"out{k}", "bool", doc=f"comparison of element {k}")
+            self.outputs = [self.add_output(f"out{k}", "bool", doc=f"comparison of element {k}")
                             for k in range(1, total + 1)]
-        self.dynamic.end()
         offsets = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
         self.spans = list(zip(offsets[:-1], offsets[1:]))  # (lo, hi) per input
         return True
@@ -79,5 +76,4 @@ class SmallerLarger(TaskContext):
                 self.outputs[k].write(Bool(result) if ros else result)
 
     def cleanup_hook(self) -> None:
-        self.dynamic.clear()
         self.inputs, self.outputs = [], []

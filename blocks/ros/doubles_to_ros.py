@@ -29,20 +29,13 @@ class DoublesToROS(TaskContext):
         self.outs: list = []
 
     def configure_hook(self) -> bool:
-        n = self.NumberOfDoublesInVector
-        if len(self.outs) != n:  # a re-configure with the same size keeps the connections
-            self._remove_outputs()
-            self.outs = [self.add_output(f"out{i + 1}", "std_msgs/Float64", doc=f"element {i + 1} of in")
-                         for i in range(n)]
+        # a re-configure keeps the ports it declares again, and their connections
+        self.outs = [self.add_output(f"out{i + 1}", "std_msgs/Float64", doc=f"element {i + 1} of in")
+                     for i in range(self.NumberOfDoublesInVector)]
         return True
 
-    def _remove_outputs(self) -> None:
-        for port in self.outs:
-            self.remove_port(port.name)
-        self.outs = []
-
     def cleanup_hook(self) -> None:
-        self._remove_outputs()
+        self.outs = []   # the core removes the ports configure made
 
     def start_hook(self) -> bool:
         self.require(self.in_.connected(), f"{self.name}: input port 'in' is not connected")

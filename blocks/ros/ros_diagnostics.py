@@ -46,28 +46,18 @@ class RosDiagnostics(TaskContext):
         self.bool_ports: list = []
 
     def configure_hook(self) -> bool:
-        if (len(self.vec_ports), len(self.bool_ports)) != (self.NumberOfVectorPorts, self.NumberOfBoolPorts):
-            self._remove_dynamic()  # a re-configure with the same counts keeps names and connections
-            for i in range(1, self.NumberOfVectorPorts + 1):
-                self.add_property(f"vecname{i}", "string", f"vec{i}", f"key of input vec{i}")
-                self.vec_ports.append(self.add_input(f"vec{i}", "doubles",
-                                                     doc=f"vector reported as vecname{i}"))
-            for i in range(1, self.NumberOfBoolPorts + 1):
-                self.add_property(f"boolname{i}", "string", f"bool{i}", f"key of input bool{i}")
-                self.bool_ports.append(self.add_input(f"bool{i}", "bool",
-                                                      doc=f"flag reported as boolname{i}"))
+        # a re-configure keeps the names and ports it declares again (and their connections)
+        self.vec_ports, self.bool_ports = [], []
+        for i in range(1, self.NumberOfVectorPorts + 1):
+            self.add_property(f"vecname{i}", "string", f"vec{i}", f"key of input vec{i}")
+            self.vec_ports.append(self.add_input(f"vec{i}", "doubles", doc=f"vector reported as vecname{i}"))
+        for i in range(1, self.NumberOfBoolPorts + 1):
+            self.add_property(f"boolname{i}", "string", f"bool{i}", f"key of input bool{i}")
+            self.bool_ports.append(self.add_input(f"bool{i}", "bool", doc=f"flag reported as boolname{i}"))
         return True
 
-    def _remove_dynamic(self) -> None:
-        for port in self.vec_ports + self.bool_ports:
-            self.remove_port(port.name)
-            key = port.name.replace("vec", "vecname") if port.name.startswith("vec") \
-                else port.name.replace("bool", "boolname")
-            self.properties.pop(key, None)
-        self.vec_ports, self.bool_ports = [], []
-
     def cleanup_hook(self) -> None:
-        self._remove_dynamic()
+        self.vec_ports, self.bool_ports = [], []   # the core removes what configure made
 
     def start_hook(self) -> bool:
         if self.period() <= 0:

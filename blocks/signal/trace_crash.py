@@ -144,20 +144,10 @@ class TraceCrash(TaskContext):
     # -- helpers -------------------------------------------------------------------------
     def _make_inputs(self, sizes: list[int]) -> None:
         """``in1`` (event) .. ``inN``; a port kept with its size keeps its connections."""
-        names = [f"in{k}" for k in range(1, len(sizes) + 1)]
-        for port in self.inputs:
-            if port.name not in names:
-                self.remove_port(port.name)
-        self.inputs, self._sizes, self._slots, self._capacity = [], sizes, [], 0
-        for k, (name, size) in enumerate(zip(names, sizes)):
-            old = self.ports.get(name)
-            if isinstance(old, InputPort) and old.size == size and old.event == (k == 0):
-                port = old
-            else:
-                self.remove_port(name)
-                doc = f"traced vector {k + 1}" + ("; new data triggers an update" if k == 0 else "")
-                port = self.add_input(name, "doubles", event=(k == 0), size=size, doc=doc)
-            self.inputs.append(port)
+        self._sizes, self._slots, self._capacity = sizes, [], 0
+        self.inputs = [self.add_input(f"in{k + 1}", "doubles", event=(k == 0), size=size,
+                                      doc=f"traced vector {k + 1}" + ("; new data triggers an update" if k == 0 else ""))
+                       for k, size in enumerate(sizes)]
 
     def _allocate(self) -> None:
         """The rings for the current ``buffersize`` (new ones only when it changed)."""

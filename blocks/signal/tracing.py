@@ -31,8 +31,6 @@ class Tracing(TaskContext):
     Ts = Property("double", 0.001, "sampling time of the traced loop (kept for compatibility)", unit="s")
 
     def configure_hook(self) -> bool:
-        for name in [p for p in self.ports if p.startswith("in")]:
-            self.remove_port(name)
         sizes = [int(v) for v in self.vector_sizes]
         self.require(sizes and all(s > 0 for s in sizes),
                      f"{self.name}: vector_sizes must list positive sizes, got {list(self.vector_sizes)}")

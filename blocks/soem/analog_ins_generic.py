@@ -80,7 +80,6 @@ class AnalogInsGeneric(TaskContext):
     def configure_hook(self) -> bool:
         # the core checked every (structural) property; keep what the ports are made of
         ins, outs = self._dims, self._out_dims = list(self.inport_dimensions), list(self.outport_dimensions)
-        self._remove_dynamic_ports()
         self._inputs = [self.add_input(f"beckhoffmsg_in_{i + 1}", "AnalogMsg", event=True,
                                        doc=f"AnalogMsg of {d} values from a slave")
                         for i, d in enumerate(ins)]
@@ -117,9 +116,4 @@ class AnalogInsGeneric(TaskContext):
             start += d
 
     def cleanup_hook(self) -> None:
-        self._remove_dynamic_ports()
-
-    def _remove_dynamic_ports(self) -> None:
-        for port in [*self._inputs, *self._vec_outs, *self._ros_outs]:
-            self.remove_port(port.name)
-        self._inputs, self._vec_outs, self._ros_outs = [], [], []
+        self._inputs, self._vec_outs, self._ros_outs = [], [], []   # the core removes the ports

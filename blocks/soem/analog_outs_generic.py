@@ -64,7 +64,6 @@ class AnalogOutsGeneric(TaskContext):
     def configure_hook(self) -> bool:
         # the core checked every (structural) property; keep what the ports are made of
         self._sizes, self._out_sizes = list(self.input_sizes), list(self.output_sizes)
-        self._remove_dynamic_ports()
         self._inputs = [self.add_input(f"in{i + 1}", "doubles", event=True, size=s,
                                        doc=f"values for the next {s} used slots")
                         for i, s in enumerate(self._sizes)]
@@ -99,7 +98,7 @@ class AnalogOutsGeneric(TaskContext):
         self._write([0.0] * len(self._used))
 
     def cleanup_hook(self) -> None:
-        self._remove_dynamic_ports()
+        self._inputs, self._outputs = [], []   # the core removes the ports configure made
 
     def _write(self, inputs: list[float]) -> None:
         """One AnalogMsg per output, ``inputs`` (one float per used slot) in the used slots."""
@@ -110,8 +109,3 @@ class AnalogOutsGeneric(TaskContext):
         for port, size in zip(self._outputs, self._out_sizes):
             port.write(AnalogMsg(np.array(slots[start:start + size], dtype=float)))  # the field is values
             start += size
-
-    def _remove_dynamic_ports(self) -> None:
-        for port in [*self._inputs, *self._outputs]:
-            self.remove_port(port.name)
-        self._inputs, self._outputs = [], []

@@ -36,8 +36,6 @@ class DigitalOuts(TaskContext):
 
     def configure_hook(self) -> bool:
         n = self.number_of_bits
-        for i in range(1, MAX_BITS + 1):
-            self.remove_port(f"in{i}")
         self._inputs = [self.add_input(f"in{i}", "bool", event=True, doc=f"line {i}")
                         for i in range(1, n + 1)]
         self._bits = [False] * n
@@ -58,6 +56,4 @@ class DigitalOuts(TaskContext):
             self.digital_out.write(DigitalMsg(values=list(self._bits)))
 
     def cleanup_hook(self) -> None:
-        for port in self._inputs:
-            self.remove_port(port.name)
-        self._inputs = []
+        self._inputs = []   # the core removes the ports configure made

@@ -92,15 +92,10 @@ class ReadEncoders(TaskContext):
     def configure_hook(self) -> bool:
         self.check_properties()  # offset too: the real scripts set everything before configure
         n = self.n_encoders = len(self.enc2SI)
-        # keep ports that already exist (and their connections) on a second configure
-        for i in range(1, MAX_ENCODERS + 1):
-            name = f"enc{i}_in"
-            if i <= n and name not in self.ports:
-                self.add_input(name, "EncoderMsg", event=(i == 1),
-                               doc=f"raw counter of encoder {i}" + (" (triggers)" if i == 1 else ""))
-            elif i > n and name in self.ports:
-                self.remove_port(name)
-        self._enc_ports = [self.ports[f"enc{i}_in"] for i in range(1, n + 1)]
+        # a second configure keeps the ports it declares again, and their connections
+        self._enc_ports = [self.add_input(f"enc{i}_in", "EncoderMsg", event=(i == 1),
+                                          doc=f"raw counter of encoder {i}" + (" (triggers)" if i == 1 else ""))
+                           for i in range(1, n + 1)]
         self._reset_state()
         return True
 
@@ -120,9 +115,7 @@ class ReadEncoders(TaskContext):
         return True
 
     def cleanup_hook(self) -> None:
-        for i in range(1, MAX_ENCODERS + 1):
-            self.remove_port(f"enc{i}_in")
-        self._enc_ports = []
+        self._enc_ports = []   # the core removes the ports configure made
         self.n_encoders = 0
         self._reset_state()
 

@@ -9,7 +9,7 @@ import numpy as np
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component, operation
 from deployer.core.samples import conform, invalid
 
-from blocks.math._support import DynamicInterface, ordered, shown
+from blocks.math._support import ordered, shown
 
 log = logging.getLogger("deployer")
 
@@ -139,7 +139,6 @@ class ReferenceGenerator(TaskContext):
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
-        self.dynamic = DynamicInterface(self)
         self.goal_ports: list = []
         self.x = self.v = self.goal = np.zeros(0)
         self.seeded = False
@@ -148,10 +147,8 @@ class ReferenceGenerator(TaskContext):
     def configure_hook(self) -> bool:
         sizes = list(self.inport_sizes)
         self.bounds = np.concatenate([[0], np.cumsum(sizes)]).astype(int).tolist()
-        self.dynamic.begin()
-        self.goal_ports = [self.dynamic.input(f"posin{i}", "doubles", size=s, doc=f"goal positions, part {i}")
+        self.goal_ports = [self.add_input(f"posin{i}", "doubles", size=s, doc=f"goal positions, part {i}")
                            for i, s in enumerate(sizes, start=1)]
-        self.dynamic.end()
         return True
 
     def start_hook(self) -> bool:
@@ -235,5 +232,4 @@ class ReferenceGenerator(TaskContext):
         self.accout.write(a)
 
     def cleanup_hook(self) -> None:
-        self.dynamic.clear()
         self.goal_ports = []

@@ -88,21 +88,15 @@ class BoolChecks:
         self.armed: set[str] = set()
 
     def make(self, names: list[str], prop: str) -> None:
-        """(Re)make one input per name, refusing a name that is already a port."""
-        self.remove()
+        """(Re)make one input per name in ``configure_hook``, refusing a name that is
+        another port of the component (the core removes them at cleanup)."""
         comp = self.comp
-        taken = set(comp.ports)
+        taken = set(comp.ports) - {p.name for p in self.ports}
         for name in names:
             comp.require(name not in taken, f"{comp.name}: property {prop} names '{name}', which is "
                          "already a port of this component (or listed twice)")
             taken.add(name)
         self.ports = [comp.add_input(name, "std_msgs/Bool", event=self.event, doc=self.doc) for name in names]
-
-    def remove(self) -> None:
-        """Remove every input this made (cleanup)."""
-        for port in self.ports:
-            self.comp.remove_port(port.name)
-        self.ports = []
 
     def require_connected(self, what: str) -> None:
         """Refuse to start while one is not connected."""

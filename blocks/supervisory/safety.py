@@ -105,7 +105,7 @@ class Safety(TaskContext):
         self.error_out.write(self.tripped)
 
     def cleanup_hook(self) -> None:
-        self.checks.remove()
+        self.checks.ports = []   # the core removes the inputs configure made
 
     def _clear(self) -> None:
         #: True once tripped, until the next start.

@@ -69,7 +69,7 @@ class SafetyInterlock(TaskContext):
         return True
 
     def cleanup_hook(self) -> None:
-        self.inputs.remove()
+        self.inputs.ports = []   # the core removes the inputs configure made
 
     def update_hook(self) -> None:
         now = self.time()

@@ -118,10 +118,10 @@ class Supervisor(TaskContext):
                          f"{', '.join(BUTTONS)}{suggest(b, BUTTONS)}")
             self.require(b not in seen, f"{self.name}: property ebuttonorder lists '{b}' twice")
             seen.add(b)
-        self._remove_button_ports()
-        for b in self.ebuttonorder:
-            self._button_ports[b] = self.add_input(f"ebutton{b}", "std_msgs/Bool",
-                                                   doc=f"{b} emergency button: true = pressed")
+        # a second configure keeps the inputs it declares again, and their connections
+        self._button_ports = {b: self.add_input(f"ebutton{b}", "std_msgs/Bool",
+                                                doc=f"{b} emergency button: true = pressed")
+                              for b in self.ebuttonorder}
         self._pressed = {b: False for b in self.ebuttonorder}
         return True
 
@@ -142,12 +142,7 @@ class Supervisor(TaskContext):
         self._reconcile(active=False)
 
     def cleanup_hook(self) -> None:
-        self._remove_button_ports()
-
-    def _remove_button_ports(self) -> None:
-        for port in self._button_ports.values():
-            self.remove_port(port.name)
-        self._button_ports = {}
+        self._button_ports = {}   # the core removes the inputs configure made
 
     def _active(self) -> bool:
         return self.state in _RUNNING

@@ -67,6 +67,10 @@ class TaskContext(Service):
         self.pinned: dict[str, Any] = {}
         #: Structural properties written since the last configure (start refuses then).
         self.configured_with_stale: set[str] = set()
+        #: Ports and properties the last configure made: (kind, service path, name).
+        self.made_at_configure: set[tuple[str, str, str]] = set()
+        #: While configure runs: what it has (re)declared so far; None otherwise.
+        self.declaring: set[tuple[str, str, str]] | None = None
         self._reported: dict[str, str] = {}  # report_once: problem key -> when it is forgotten
         self._declare()
         self.add_lifecycle_operations()
@@ -204,10 +208,35 @@ class TaskContext(Service):
 
     def _configure_checked(self) -> bool | None:
         self.check_properties(structural_only=True)
-        ok = self.configure_hook()
-        if ok is not False:
-            self.configured_with_stale.clear()
+        self.declaring = set()
+        try:
+            ok = self.configure_hook()
+        except BaseException:
+            self.made_at_configure |= self.declaring   # nothing is removed by a failed configure
+            raise
+        finally:
+            declared, self.declaring = self.declaring, None
+        if ok is False:
+            self.made_at_configure |= declared
+            return ok
+        self._remove_made(self.made_at_configure - declared)
+        self.made_at_configure = declared
+        self.configured_with_stale.clear()
         return ok
+
+    def _remove_made(self, keys: set[tuple[str, str, str]]) -> None:
+        """Remove ports and properties a configure made (they were not declared again, or
+        the component is cleaned up)."""
+        for kind, path, name in keys:
+            svc: Service | None = self
+            for part in [p for p in path.split(".") if p]:
+                svc = svc.services.get(part) if svc is not None else None
+            if svc is None:
+                continue          # the component removed that service itself
+            if kind == "port":
+                svc.remove_port(name)
+            else:
+                svc.remove_property(name)
 
     def _start_checked(self) -> bool | None:
         if self.configured_with_stale:
@@ -253,10 +282,13 @@ class TaskContext(Service):
         return False
 
     def cleanup(self) -> bool:
-        """Stopped -> PreOperational (``cleanup_hook`` runs)."""
+        """Stopped -> PreOperational (``cleanup_hook`` runs, then the ports and properties
+        configure made are removed)."""
         if not self._check("cleanup"):
             return False
         if self._guarded(self.cleanup_hook, "cleanup"):
+            self._remove_made(self.made_at_configure)
+            self.made_at_configure = set()
             self.state = State.PreOperational
             return True
         return False

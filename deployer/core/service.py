@@ -7,6 +7,7 @@ from .errors import not_found
 from .operations import Operation
 from .ports import InputPort, OutputPort, Port
 from .properties import Property, PropertySlot
+from .types import lookup_type
 
 if TYPE_CHECKING:
     from .component import TaskContext
@@ -34,30 +35,65 @@ class Service:
 
     def add_input(self, name: str, type_name: str, event: bool = False,
                   size: int | str | None = None, doc: str = "") -> InputPort:
-        """Create an input port in this service (also allowed in ``configure_hook``)."""
-        port = InputPort(name, type_name, self.component, size=size, doc=doc,
-                         path=self._port_path(name), event=event)
-        self.ports[name] = port
-        return port
+        """Create an input port in this service.
+
+        Made in ``configure_hook``, a port is the component's until its next configure:
+        declared again the same way (type, event, size), it is the same port, and its
+        connections survive; not declared again, it is removed; cleanup removes it.
+        """
+        return self._add_port(InputPort, name, type_name, size, doc, event=event)  # type: ignore[return-value]
 
     def add_output(self, name: str, type_name: str, size: int | str | None = None,
                    doc: str = "") -> OutputPort:
-        """Create an output port in this service."""
-        port = OutputPort(name, type_name, self.component, size=size, doc=doc,
-                          path=self._port_path(name))
+        """Create an output port in this service (``add_input`` says what configure does)."""
+        return self._add_port(OutputPort, name, type_name, size, doc)  # type: ignore[return-value]
+
+    def _add_port(self, cls: type, name: str, type_name: str, size: int | str | None, doc: str,
+                  **kw: Any) -> Port:
+        comp, key = self.component, ("port", self.path, name)
+        old = self.ports.get(name)
+        if comp.declaring is not None and old is not None and key in comp.made_at_configure \
+                and type(old) is cls and old.type == lookup_type(type_name).name and old._size == size \
+                and getattr(old, "event", False) == kw.get("event", False):
+            old.doc = doc
+            comp.declaring.add(key)
+            return old
+        if old is not None:
+            old.disconnect()
+        port = cls(name, type_name, comp, size=size, doc=doc, path=self._port_path(name), **kw)
         self.ports[name] = port
+        if comp.declaring is not None:
+            comp.declaring.add(key)
         return port
 
     def add_property(self, name: str, type_name: str, default: Any = None, doc: str = "",
                      unit: str = "", attr: str = "", **rules: Any) -> PropertySlot:
         """Create a property at run time; its value lives in ``component.<attr or name>``.
-        ``rules`` are Property's validity rules (``size``, ``finite``, ``min`` ...)."""
+        ``rules`` are Property's validity rules (``size``, ``finite``, ``min`` ...). Made in
+        ``configure_hook``, it keeps its value when the next configure declares it again
+        with the same type, and is removed when it does not (as ports are)."""
+        comp, key = self.component, ("property", self.path, name)
         decl = Property(type_name, default, doc, unit, name=name, **rules)
         decl.attr = attr or name
-        setattr(self.component, decl.attr, decl.initial())
-        slot = PropertySlot(self.component, decl, name)
+        old = self.properties.get(name)
+        keep = (comp.declaring is not None and old is not None and key in comp.made_at_configure
+                and old.decl.type == type_name and old.decl.attr == decl.attr)
+        if not keep:
+            setattr(comp, decl.attr, decl.initial())
+        slot = PropertySlot(comp, decl, name)
         self.properties[name] = slot
+        if comp.declaring is not None:
+            comp.declaring.add(key)
         return slot
+
+    def remove_property(self, name: str) -> None:
+        """Remove a property and the attribute holding its value."""
+        slot = self.properties.pop(name, None)
+        if slot is not None:
+            try:  # not ``vars(component)``: that turns its inline attributes into a dict
+                delattr(self.component, slot.decl.attr)
+            except AttributeError:
+                pass
 
     def add_operation(self, name: str, fn: Any, doc: str = "") -> Operation:
         """Expose a callable as an operation of this service."""

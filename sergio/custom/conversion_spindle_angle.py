@@ -67,11 +67,9 @@ class ConversionSpindleAngle(TaskContext):
         return 3 if self.spindle_to_angle else 2
 
     def configure_hook(self) -> bool:
-        if not self.output_joint_states:
-            self.cleanup_hook()
-        elif self.out_joints is None:  # a re-configure keeps an existing port's connections
-            self.out_joints = self.add_output("out_joints", "sensor_msgs/JointState",
-                                              doc="ankle, knee, hip angles (rad)")
+        # a re-configure keeps the port if it declares it again, and its connections
+        self.out_joints = self.add_output("out_joints", "sensor_msgs/JointState",
+                                          doc="ankle, knee, hip angles (rad)") if self.output_joint_states else None
         return True
 
     def start_hook(self) -> bool:
@@ -79,8 +77,7 @@ class ConversionSpindleAngle(TaskContext):
         return True
 
     def cleanup_hook(self) -> None:
-        self.remove_port("out_joints")
-        self.out_joints = None
+        self.out_joints = None   # the core removes the port configure made
 
     def update_hook(self) -> None:
         status, x = self.in_.read()
