@@ -16,21 +16,42 @@ from deployer.core import InputPort, NewData, TaskContext
 STALE_PERIODS = 10
 
 
+#: Consecutive intervals that must agree (within RATE_SPREAD) before an input counts as
+#: periodic: a flag that is written only when it changes never does, and is never stale.
+CONFIRM = 3
+RATE_SPREAD = 1.5
+
+
 class Freshness:
-    """When an input last delivered, and its expected period: the shortest interval seen
-    between two of its samples (lost frames only ever lengthen an interval)."""
-    __slots__ = ("last", "period")
+    """When an input last delivered, and its expected period once it has shown one.
+
+    The first interval after a start is not used: its first sample may have waited in the
+    connection since before the start. After that, ``CONFIRM`` consecutive intervals within
+    a factor ``RATE_SPREAD`` of each other make the input periodic; its period is then the
+    shortest interval seen (lost frames only ever lengthen an interval)."""
+    __slots__ = ("last", "period", "recent", "periodic", "counted")
 
     def __init__(self, now: float) -> None:
         self.last = now
         self.period = math.inf
+        self.recent: list[float] = []
+        self.periodic = False
+        self.counted = False
 
     def arrived(self, now: float) -> None:
         """A new sample at ``now``."""
-        dt = now - self.last
-        if 0.0 < dt < self.period:
-            self.period = dt
-        self.last = now
+        dt, self.last = now - self.last, now
+        if not self.counted:
+            self.counted = True
+            return
+        if dt <= 0.0:                    # several samples in one tick (a BUFFER connection)
+            return
+        if self.periodic:
+            self.period = min(self.period, dt)
+            return
+        self.recent = [*self.recent, dt][-CONFIRM:]
+        if len(self.recent) == CONFIRM and max(self.recent) <= RATE_SPREAD * min(self.recent):
+            self.periodic, self.period = True, min(self.recent)
 
 
 class StaleWatch:
@@ -55,11 +76,21 @@ class StaleWatch:
         else:
             f.arrived(now)
 
+    def periodic(self, port: str) -> bool:
+        """True once ``port`` has shown a steady period since the start."""
+        f = self.inputs.get(port)
+        return f is not None and f.periodic
+
+    def period(self, port: str) -> float:
+        """``port``'s expected period (inf until it is periodic)."""
+        f = self.inputs.get(port)
+        return f.period if f is not None else math.inf
+
     def problem(self, now: float, periods: int) -> str | None:
         """What is stale (for a trip reason), or None after asking for the next wake-up."""
         first = math.inf
         for port, f in self.inputs.items():
-            if f.period == math.inf:     # delivered once: no period to expect
+            if not f.periodic:           # no steady period to expect (yet, or ever)
                 continue
             silent, allowed = now - f.last, periods * f.period
             if silent > allowed + 1e-9:

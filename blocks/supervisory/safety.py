@@ -38,17 +38,19 @@ class Safety(TaskContext):
     - a NaN or infinite entry among the checked ones trips at once, and so does a vector
       with fewer than ``Nj``/``Nm`` elements; the elements after the first ``Nj``/``Nm``
       are not checked (RTT's sizes are data: core/samples.py), which is reported once;
-    - stale inputs trip: once an input has delivered twice, its expected period is the
-      shortest interval seen between its samples, and no new sample for more than
-      ``stale_periods`` of those periods trips. A chain upstream that falls silent (a
-      component that stopped writing, a bus that stopped) would otherwise leave
-      ``enable`` true and the motors on their last command. The Safety wakes itself up
-      for this check (``wake_after``) when its triggering input stops.
+    - stale inputs trip: an input that has shown a steady period (three consecutive
+      intervals within a factor 1.5, the first interval after a start not counted) and
+      then delivers nothing for more than ``stale_periods`` of its period trips. A chain
+      upstream that falls silent (a component that stopped writing, a bus that stopped)
+      would otherwise leave ``enable`` true and the motors on their last command. The
+      Safety wakes itself up for this check (``wake_after``) when its triggering input
+      stops. A flag written only when it changes never shows a period, and is never stale.
 
     Tripped is latched: ``enable`` false and ``error`` true every update until the next
     start, which clears the latch, the counts and the arming. Untripped, ``enable`` is
-    true once jointErrors and controlEffort have delivered a sample and every
-    additional safety is armed; ``error`` is false. Stop writes ``enable`` false.
+    true once jointErrors and controlEffort have shown a steady period (so a chain that
+    delivered once and stopped never enables) and every additional safety is armed;
+    ``error`` is false. Stop writes ``enable`` false. In RunTimeError it checks on.
     """
 
     # The enable loop (Safety -> Controller.enable -> Controller.jointErrors -> Safety)
@@ -126,22 +128,27 @@ class Safety(TaskContext):
         ready = self.checks.all_armed
         if self.Nj > 0:
             status, e = self.jointErrors.read()
-            ready = ready and status != NoData
             if status == NewData:
                 self.stale.arrived("jointErrors", now)
                 self._check_joint_errors(e)
+            ready = ready and self.stale.periodic("jointErrors")
         if self.Nm > 0:
             status, u = self.controlEffort.read()
-            ready = ready and status != NoData
             if status == NewData:
                 self.stale.arrived("controlEffort", now)
                 self._check_efforts(u, now)
+            ready = ready and self.stale.periodic("controlEffort")
         if not self.tripped:
             stale = self.stale.problem(now, self.stale_periods)
             if stale:
                 self._trip(stale)
         self.enable.write(ready and not self.tripped)
         self.error_out.write(self.tripped)
+
+    def error_hook(self) -> None:
+        # a Safety put in RunTimeError (its error() operation) keeps checking: it must
+        # never leave the hardware enabled unchecked
+        self.update_hook()
 
     def _vector(self, x: Any, size: int, port: str, prop: str) -> np.ndarray | None:
         v = conform(self, port, x, size, short=REFUSE)

@@ -6,7 +6,7 @@ import logging
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
-from deployer.core.samples import conform
+from deployer.core.samples import REFUSE, conform
 
 from .checks import STALE_PERIODS, BoolChecks, StaleWatch
 
@@ -29,8 +29,11 @@ class SafetyInterlock(TaskContext):
     Each update, on new data on ``in`` or on a check: the checks (``checks``, one
     std_msgs/Bool event input each, made at configure) are read as the Safety's additional safeties are (armed by
     a first true, a false after that fails); an input silent for more than
-    ``stale_periods`` of its expected periods fails too. While nothing failed, ``out`` is
-    ``in`` (``vector_size`` elements, by the library's size rule); after a failure,
+    ``stale_periods`` of its expected periods fails too, and so does a check that has not
+    said true within ``stale_periods`` of ``in``'s periods after ``in`` began (its source
+    is not running) and an ``in`` with fewer than ``vector_size`` elements (as strict as
+    the Safety it feeds). While nothing failed, ``out`` is the first ``vector_size``
+    elements of ``in``; after a failure,
     latched until the next start, ``out`` is NaN and ``tripped`` true, and the failure is
     logged once with its reason. Register it as an enabled peer of the part, so the
     restart that restarts the Safety restarts it too.
@@ -54,6 +57,7 @@ class SafetyInterlock(TaskContext):
         self.stale = StaleWatch(self)
         self.tripped = False
         self.trip_reason = ""
+        self._in_since: float | None = None   # the first ``in`` since start
 
     def configure_hook(self) -> bool:
         self.inputs.make(self.checks, "checks")
@@ -66,6 +70,7 @@ class SafetyInterlock(TaskContext):
         self.stale.clear()
         self.tripped = False
         self.trip_reason = ""
+        self._in_since = None
         return True
 
     def cleanup_hook(self) -> None:
@@ -75,10 +80,19 @@ class SafetyInterlock(TaskContext):
         now = self.time()
         failed = self.inputs.read(now, self.stale)
         status, x = self.in_.read()
+        y = None
         if status == NewData:
             self.stale.arrived("in", now)
+            if self._in_since is None:
+                self._in_since = now
+            # strict as the Safety it feeds: fewer elements than it passes cut, they must
+            # not reach the Safety padded with zeros
+            y = conform(self, "in", x, self.vector_size, short=REFUSE)
         if not self.tripped:
-            reason = f"check {failed} delivered false" if failed else self.stale.problem(now, self.stale_periods)
+            reason = (f"check {failed} delivered false" if failed
+                      else f"in delivered fewer than vector_size = {self.vector_size} values"
+                      if status == NewData and y is None
+                      else self._never_armed(now) or self.stale.problem(now, self.stale_periods))
             if reason:
                 self.tripped = True
                 self.trip_reason = reason
@@ -86,6 +100,16 @@ class SafetyInterlock(TaskContext):
                 log.error("%s: t=%.4f s: interlock tripped: %s; sending NaN to %s until restarted",
                           self.name, now, reason, targets)
         if status == NewData or self.tripped:
-            self.out.write(np.full(self.vector_size, np.nan) if self.tripped
-                           else conform(self, "in", x, self.vector_size))
+            self.out.write(np.full(self.vector_size, np.nan) if self.tripped else y)
         self.tripped_out.write(self.tripped)
+
+    def _never_armed(self, now: float) -> str | None:
+        """A check that has not said true within ``stale_periods`` of ``in``'s periods
+        after ``in`` began: its source is not running (the Safety would not enable; the
+        interlock cannot hold it disabled without cutting)."""
+        if self.inputs.all_armed or self._in_since is None or not self.stale.periodic("in"):
+            return None
+        if now - self._in_since <= self.stale_periods * self.stale.period("in") + 1e-9:
+            return None
+        names = ", ".join(p.name for p in self.inputs.ports if p.name not in self.inputs.armed)
+        return f"check {names} never said true since the start"

@@ -17,10 +17,20 @@ SAT = [2000.0, 1000.0]
 TSAT = 0.005   # five 1 ms ticks
 
 
-def make(extras=(), period=0.001, **kw):
+#: Ticks of steady samples after which the Safety knows both inputs' period (the first
+#: interval after a start is not counted, then three that agree): it enables from then on.
+WARM = 5
+
+
+def make(extras=(), period=0.001, warm=True, **kw):
+    """A started Safety; ``warm``: fed WARM ticks of good samples, so it is ready."""
     props = {"Nj": 2, "Nm": 2, "maxJointErrors": MAXE, "motorSaturations": SAT,
              "maxConSatTime": TSAT, "additional_safeties": list(extras)}
-    return Harness(Safety, props, period=period, **kw)
+    h = Harness(Safety, props, period=period, **kw)
+    if warm and h.configured and getattr(h, "started", False):
+        for _ in range(WARM):
+            tick(h, OK_E, OK_U)
+    return h
 
 
 def tick(h, e=None, u=None, **extras):
@@ -187,15 +197,25 @@ def test_a_restart_disarms_the_additional_safeties():
     tick(h, OK_E, OK_U, init=True)
     h.comp.stop()
     h.comp.start()
-    assert tick(h, OK_E, OK_U) == (False, False)
+    for _ in range(WARM):
+        assert tick(h, OK_E, OK_U) == (False, False)
     assert tick(h, OK_E, OK_U, init=False) == (False, False)  # re-initialising: no trip
     assert tick(h, OK_E, OK_U, init=True) == (True, False)
 
 
-def test_enable_waits_for_the_first_joint_errors():
-    h = make()
-    assert tick(h, None, OK_U) == (False, False)
-    assert tick(h, OK_E, None) == (True, False)
+def test_enable_waits_until_both_inputs_show_a_steady_period():
+    h = make(warm=False)
+    for _ in range(10):                                 # efforts alone: not ready
+        assert tick(h, None, OK_U) == (False, False)
+    for k in range(1, WARM + 1):                        # the first jointErrors interval is not
+        assert tick(h, OK_E, OK_U) == (k == WARM, False)   # counted, then three must agree
+
+
+def test_a_chain_that_delivered_once_and_stopped_never_enables():
+    h = make(warm=False)
+    tick(h, OK_E, OK_U)
+    for _ in range(200):
+        assert tick(h) == (False, False)
 
 
 def test_latched_until_the_next_start_which_clears_it():
@@ -206,7 +226,8 @@ def test_latched_until_the_next_start_which_clears_it():
     h.comp.stop()
     assert h.output("enable") is False
     assert h.comp.start()
-    assert tick(h, OK_E, OK_U) == (True, False)
+    for k in range(1, WARM + 1):
+        assert tick(h, OK_E, OK_U) == (k == WARM, False)
     assert not h.comp.tripped and h.comp.trip_reason == ""
 
 
@@ -218,11 +239,11 @@ def test_stop_writes_enable_false():
 
 
 def test_event_driven_it_runs_on_control_effort():
-    h = make(period=0.0)
+    h = make(period=0.0, warm=False)
     h.feed("jointErrors", np.array(OK_E))
     h.step()
     assert h.output("enable") is None    # not triggered yet
-    assert tick(h, None, OK_U) == (True, False)
+    assert tick(h, None, OK_U) == (False, False)
 
 
 class _Loop(TaskContext):
@@ -268,11 +289,21 @@ class Model:
         self.counts = [0, 0]
         self.since = [None, None]
         self.armed = set()
-        self.last, self.period = {}, {}    # per input: last arrival, shortest interval
+        # per input: last arrival, whether its first interval was skipped, the recent
+        # intervals, and its period once three agree within a factor 1.5 (None before)
+        self.last, self.skipped, self.recent, self.period = {}, set(), {}, {}
 
     def arrive(self, name, t):
-        if name in self.last and t > self.last[name]:
-            self.period[name] = min(self.period.get(name, math.inf), t - self.last[name])
+        if name in self.last:
+            dt = t - self.last[name]
+            if name not in self.skipped:
+                self.skipped.add(name)
+            elif dt > 0 and name in self.period:
+                self.period[name] = min(self.period[name], dt)
+            elif dt > 0:
+                r = self.recent[name] = [*self.recent.get(name, []), dt][-3:]
+                if len(r) == 3 and max(r) <= 1.5 * min(r):
+                    self.period[name] = min(r)
         self.last[name] = t
 
     def step(self, t, e, u, extra):
@@ -310,7 +341,8 @@ class Model:
                         self.since[i] = None
         if not self.tripped:   # stale: silent for more than 10 of its periods
             self.tripped = any(t - self.last[n] > 10 * p + 1e-9 for n, p in self.period.items())
-        ready = self.seen_e and self.seen_u and self.armed == set(self.extras)
+        ready = "jointErrors" in self.period and "controlEffort" in self.period \
+            and self.armed == set(self.extras)
         return ready and not self.tripped, self.tripped
 
 
@@ -344,7 +376,7 @@ segment = st.tuples(
 @given(st.lists(segment, min_size=1, max_size=25),
        st.lists(st.sampled_from([[0.5, 0.5], [1.5, 0.0], [0.0, 0.9]]), max_size=4))
 def test_random_streams_trip_exactly_when_the_rules_say(segments, prefix):
-    h = make(extras=("extra",))
+    h = make(extras=("extra",), warm=False)
     model = Model(["extra"])
     # a few clean-ish joint-error samples first, so runs of errors straddle the stream start
     stream = [(e, [0.0, 0.0], True, 1) for e in prefix]
@@ -407,11 +439,60 @@ def test_an_input_that_delivered_once_has_no_period_and_is_not_stale():
         assert tick(h, OK_E, OK_U) == (True, False)
 
 
-def test_a_restart_forgets_the_periods():
+def test_a_restart_forgets_the_periods_and_does_not_count_what_waited_since_before_it():
+    """A sample written before the start waits in its connection: its arrival time says
+    nothing of the input's period, so a slow input is not taken for a fast one."""
     h = make(period=0.0)
-    for _ in range(5):
-        tick(h, OK_E, OK_U)
     h.comp.stop()
+    h.feed("jointErrors", np.array(OK_E))              # written while stopped
     h.step(30)
     assert h.comp.start()
-    assert tick(h, OK_E, OK_U) == (True, False)
+    for k in range(200):                                # then jointErrors comes at 50 Hz
+        e = OK_E if k % 20 == 0 else None
+        assert tick(h, e, OK_U)[1] is False, k          # never stale, never tripped
+
+
+@pytest.mark.parametrize("every", [1, 2, 20])
+def test_inputs_at_other_rates_are_stale_only_after_ten_of_their_own_periods(every):
+    h = make(extras=("slow",), period=0.0005, tick=0.0005, warm=False)   # a 0.5 ms base tick
+    last = None
+    for k in range(100):
+        if k % every == 0:
+            last = h.engine.now()
+        tick(h, OK_E, OK_U, **({"slow": True} if k % every == 0 else {}))
+    assert not h.comp.tripped
+    for _ in range(10 * every * 2):                    # the slow check stops; the loop goes on
+        t = h.engine.now()
+        tick(h, OK_E, OK_U)
+        if h.comp.tripped:
+            break
+    assert h.comp.trip_reason.startswith("no new slow for")
+    period = every * 0.0005
+    assert 10 * period < t - last <= 10 * period + 0.0005 + 1e-9   # the first tick past 10 periods
+
+
+def test_a_flag_written_only_when_it_changes_is_never_stale():
+    h = make(extras=("initialised",))
+    tick(h, OK_E, OK_U, initialised=False)
+    for _ in range(30):
+        tick(h, OK_E, OK_U)
+    tick(h, OK_E, OK_U, initialised=True)              # once, and never again
+    for _ in range(2000):
+        assert tick(h, OK_E, OK_U) == (True, False)
+
+
+def test_a_safety_put_in_runtime_error_keeps_checking():
+    h = make()
+    h.comp.error()
+    for _ in range(3):
+        tick(h, [5.0, 0.0], OK_U)
+    assert tick(h, [5.0, 0.0], OK_U) == (False, True)
+
+
+def test_several_samples_in_one_tick_do_not_confuse_the_period():
+    h = make(warm=False)
+    for _ in range(10):
+        h.feed("jointErrors", np.array(OK_E))
+        h.feed("jointErrors", np.array(OK_E))         # a DATA connection keeps the last
+        tick(h, None, OK_U)
+    assert h.output("enable") is True

@@ -75,6 +75,23 @@ def test_a_silent_check_cuts_after_ten_of_its_periods():
     assert k == 11 and h.comp.trip_reason.startswith("no new no_slip for 0.011 s")
 
 
+def test_a_check_that_never_says_true_cuts_after_ten_periods_of_in():
+    h = make()
+    for k in range(1, 30):
+        out, tripped = tick(h)                  # its source is not running
+        if tripped:
+            break
+    assert h.comp.trip_reason == "check no_slip never said true since the start" and k == 12
+
+
+def test_fewer_elements_than_it_passes_cut_as_the_safety_would_trip():
+    h = make()
+    tick(h, no_slip=True)
+    out, tripped = tick(h, e=[0.1, 0.2], no_slip=True)
+    assert tripped and np.isnan(out).all()
+    assert h.comp.trip_reason == "in delivered fewer than vector_size = 3 values"
+
+
 def test_structural_properties_cannot_change_while_running_and_start_needs_connections():
     h = make()
     with pytest.raises(PropertyTypeError, match="cannot change while uut runs"):
@@ -140,19 +157,36 @@ class Model:
         self.start()
 
     def start(self):
-        self.tripped, self.armed = False, False
-        self.last, self.period = {}, {}
+        self.tripped, self.armed, self.in_since = False, False, None
+        self.last, self.skipped, self.recent, self.period = {}, set(), {}, {}
+
+    def arrive(self, name, t):
+        if name in self.last:
+            dt = t - self.last[name]
+            if name not in self.skipped:
+                self.skipped.add(name)        # the first interval after a start: not counted
+            elif dt > 0 and name in self.period:
+                self.period[name] = min(self.period[name], dt)
+            elif dt > 0:
+                r = self.recent[name] = [*self.recent.get(name, []), dt][-3:]
+                if len(r) == 3 and max(r) <= 1.5 * min(r):
+                    self.period[name] = min(r)
+        self.last[name] = t
 
     def step(self, t, e, check):
+        ran = e is not None or check is not None
         for name, v in (("no_slip", check), ("in", e)):
             if v is not None:
-                if name in self.last and t > self.last[name]:
-                    self.period[name] = min(self.period.get(name, math.inf), t - self.last[name])
-                self.last[name] = t
+                self.arrive(name, t)
+        if e is not None and self.in_since is None:
+            self.in_since = t
         if check is True:
             self.armed = True
         elif check is False and self.armed:
             self.tripped = True
+        if not self.tripped and ran and not self.armed and "in" in self.period \
+                and t - self.in_since > 10 * self.period["in"] + 1e-9:
+            self.tripped = True                # a check that never said true
         if not self.tripped:
             self.tripped = any(t - self.last[n] > 10 * p + 1e-9 for n, p in self.period.items())
         return self.tripped

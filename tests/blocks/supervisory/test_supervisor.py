@@ -440,8 +440,10 @@ def test_a_tripped_safety_sends_its_part_to_error_and_reset_start_clears_its_lat
     r.h.step(3)
     assert r.state("base") == IDLE
     r.cmd(1, CMD_START)
-    u.write(np.array([0.0]))
-    r.h.step(2)
+    for _ in range(6):      # the Safety enables once both inputs show a steady period
+        je.write(np.array([0.0]))
+        u.write(np.array([0.0]))
+        r.h.step()
     assert r.state("base") == OPERATIONAL and safety.port("enable").last is True
 
 
