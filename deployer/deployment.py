@@ -125,25 +125,8 @@ class Deployer(TaskContext):
         self.engine_.add(comp)
         self.peers[name] = comp
         for prop, value in self.overrides.get(name, {}).items():
-            if prop in comp.properties or prop in comp.property_aliases:
-                comp.property(prop).pin(value)
-            else:
-                comp.pinned[prop] = value  # a property made at configure: applied then
-        if comp.pinned:
-            self._wrap_configure(comp)
+            comp.pin(prop, value)   # a property made at configure: the core applies it then
         return True
-
-    def _wrap_configure(self, comp: TaskContext) -> None:
-        configure = comp.configure
-
-        def configure_with_overrides() -> bool:
-            ok = configure()
-            for prop, value in comp.pinned.items():
-                if prop in comp.properties:
-                    comp.property(prop).set(value)
-            return ok
-        comp.configure = configure_with_overrides  # type: ignore[method-assign]
-        comp.operations["configure"].fn = configure_with_overrides
 
     def unload_component(self, name: str) -> bool:
         """Remove a stopped component."""

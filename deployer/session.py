@@ -145,12 +145,9 @@ class Session:
         if not comp or not prop or "." in prop:
             raise DeployerError(f"{target!r}: expected Comp.prop")
         existing = self.engine.components.get(comp)
-        if existing is not None and (prop in existing.properties or prop in existing.property_aliases):
-            existing.property(prop).pin(value)
-            return
-        self.deployer.overrides.setdefault(comp, {})[prop] = value
+        self.deployer.overrides.setdefault(comp, {})[prop] = value   # for check_overrides
         if existing is not None:
-            existing.pinned[prop] = value   # a property that its configure will make
+            existing.pin(prop, value)       # or when its configure makes the property
 
     def at(self, t: float, action: str | Callable[["Session"], Any]) -> None:
         """At simulated time ``t`` run a script statement or ``action(session)``. A failing

@@ -7,6 +7,8 @@ import math
 import traceback
 from typing import TYPE_CHECKING, Any, ClassVar
 
+import numpy as np
+
 from .errors import DeployerError, LifecycleError
 from .lifecycle import ALLOWED, State
 from .operations import operation
@@ -119,6 +121,15 @@ class TaskContext(Service):
         """The property ``name`` (or a declared alias of it)."""
         return super().property(self.property_aliases.get(name, name))
 
+    def pin(self, name: str, value: Any) -> None:
+        """Set property ``name`` and keep it against later writes (``--set``); a property
+        that only configure makes gets it when configure does."""
+        name = self.property_aliases.get(name, name)
+        if name in self.properties:
+            self.properties[name].pin(value)
+        else:
+            self.pinned[name] = value
+
     # -- time --------------------------------------------------------------------------
     def time(self) -> float:
         """The engine's clock in seconds (simulated or wall clock): never the OS clock."""
@@ -222,6 +233,9 @@ class TaskContext(Service):
         self._remove_made(self.made_at_configure - declared)
         self.made_at_configure = declared
         self.configured_with_stale.clear()
+        for name, value in self.pinned.items():    # --set of a property configure made
+            if name in self.properties and not _same_value(self.properties[name].get(), value):
+                self.properties[name].set(value)
         return ok
 
     def _remove_made(self, keys: set[tuple[str, str, str]]) -> None:
@@ -413,6 +427,13 @@ class TaskContext(Service):
 
     def __repr__(self) -> str:
         return f"<{self.type_name} {self.name} {self.state.name}>"
+
+
+def _same_value(a: Any, b: Any) -> bool:
+    try:
+        return bool(np.array_equal(np.asarray(a, dtype=object), np.asarray(b, dtype=object)))
+    except Exception:
+        return False
 
 
 __all__ = ["TaskContext", "Property", "Input", "Output", "operation", "State"]

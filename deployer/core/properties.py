@@ -163,9 +163,23 @@ class PropertySlot:
         return joined(f"property {self.name}", problem) if problem else None
 
     def pin(self, value: Any) -> None:
-        """Set ``value`` and keep it: later writes (from scripts) are replaced by it."""
-        self.owner.pinned[self.name] = coerce(self.decl.type, value, f"property {self.owner.name}.{self.name}")
-        self.set(value)
+        """Set ``value`` and keep it: later writes (from scripts) are replaced by it. A value
+        the property refuses is not pinned (the old value and pin stay)."""
+        pinned = self.owner.pinned
+        new = coerce(self.decl.type, value, f"property {self.owner.name}.{self.name}")
+        old = pinned.get(self.name, _UNSET)
+        pinned[self.name] = new
+        try:
+            self.set(new)
+        except Exception:
+            if old is _UNSET:
+                del pinned[self.name]
+            else:
+                pinned[self.name] = old
+            raise
+
+
+_UNSET = object()
 
 
 def _is_seq(v: Any) -> bool:

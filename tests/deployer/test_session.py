@@ -130,3 +130,31 @@ def test_without_pandas_to_pandas_says_what_to_install(script, monkeypatch):
     with pytest.raises(DeployerError, match="to_pandas needs pandas .* to_numpy needs nothing more"):
         log.to_pandas()
     assert log.to_numpy().shape == (2, 2)
+
+
+MATRIX = """loadComponent("M", "MATH::MatrixTransform")
+M.Nrows = 1
+M.Ncolumns = 2
+"""
+
+
+def test_a_set_after_load_of_a_property_configure_makes_is_applied_at_configure():
+    with Session() as s:
+        s.load_text(MATRIX)
+        s.set("M.function1", [2.0, 3.0])                 # M not configured: no function1 yet
+        s.statement("M.configure")
+        assert s.component("M").function1.tolist() == [2.0, 3.0]
+        s.statement("M.function1 = array(9.0, 9.0)")     # the pin wins over the script
+        assert s.component("M").function1.tolist() == [2.0, 3.0]
+
+
+def test_a_refused_pin_leaves_the_old_value_and_pin():
+    """A refused --set (here on a running component) must not stay pinned: the scripts'
+    valid writes are then replaced by the earlier, valid pin, not by the refused value."""
+    with Session() as s:
+        s.load_text(MATRIX + "M.configure\nM.function1 = array(1.0, 1.0)\nM.start\n")
+        s.set("M.function1", [4.0, 4.0])
+        with pytest.raises(DeployerError, match="has 1 entry"):
+            s.set("M.function1", [1.0])
+        s.statement("M.function1 = array(5.0, 5.0)")
+        assert s.component("M").function1.tolist() == [4.0, 4.0]
