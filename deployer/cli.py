@@ -8,16 +8,18 @@ not be written); 2 when nothing ran because the command line or a script was wro
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import math
 import signal
 import sys
 from pathlib import Path
+from collections.abc import Iterator
 from typing import Any
 
 import yaml
 
-from .core.errors import DeployerError
+from .core.errors import DeployerError, Terminated
 from .core.files import describe_written
 from .progress import Progress
 from .session import Session
@@ -64,17 +66,6 @@ def _seconds(what: str, allow_zero: bool = True):
     return parse
 
 
-def parse_args(argv: list[str] | None) -> argparse.Namespace:
-    """The command line, as documented in the README, and OCL's form of it: a first
-    positional argument that is not a file and has no script extension is the deployer's
-    name (``deployer HARDWARE -s soem.ops``), ``-l LEVEL`` OCL's log level."""
-    p = _parser()
-    args = p.parse_args(argv)
-    _name_first(p, args)
-    _validate(p, args)
-    return args
-
-
 def _name_first(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
     if not args.scripts:
         return
@@ -92,6 +83,13 @@ def _name_first(p: argparse.ArgumentParser, args: argparse.Namespace) -> None:
                 "(--DeployerName)")
     if Path(first).suffix or "/" in first or "\\" in first:
         p.error(f"{first}: no such script")
+    if len(args.scripts) > 1:
+        p.error(f"{first!r} is not a file, so it reads as the deployer's name (OCL's 'deployer NAME -s "
+                f"SCRIPT'); then give the scripts with -s ('deployer {first} -s {args.scripts[1]}'), "
+                f"or, if {first!r} is a script, it does not exist here")
+    if not args.more_scripts and not args.interactive:
+        p.error(f"no script given: {first!r} is not a file, so it reads as the deployer's name (OCL's "
+                f"'deployer NAME -s SCRIPT'); if it is a script, it does not exist here")
     args.DeployerName = first
     args.scripts = args.scripts[1:]
 
@@ -194,12 +192,23 @@ def _at_time(p: argparse.ArgumentParser, text: str, stmt: str) -> float:
     return 0.0
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, handled as Ctrl-C is: the components are stopped, the records flushed."""
-
-
 def _on_sigterm(signum: int, frame: Any) -> None:
-    raise _Terminated()
+    raise Terminated()
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """While the components are stopped and the bus closed, a second Ctrl-C or a SIGTERM
+    (roslaunch escalates SIGINT to SIGTERM) waits: an interrupted shutdown could leave the
+    boards enabled. It is raised when the shutdown is done."""
+    if not _main_thread():
+        yield
+        return
+    held = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT, signal.SIGTERM})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, held)
 
 
 def main(argv: list[str] | None = None, setup: Any = None) -> int:
@@ -262,15 +271,21 @@ def _main(args: argparse.Namespace, setup: Any = None) -> int:
             session.at(float(t), stmt)
         if args.record:
             session.on_run.append(lambda: _start_recording(session, args))
+        live = args.interactive and args.realtime
         for path in scripts:
             session.load(path)
-            if session.waiting:       # as OCL: a script's waitForInterrupt() runs it there
+            if session.waiting and not live:   # as OCL: a script's waitForInterrupt() runs it there
                 session.run(args.duration)
-        if args.interactive:
+                if isinstance(session.engine.interrupted, Terminated):
+                    break                      # SIGTERM ends the command, not only the run
+        if args.interactive and not isinstance(session.engine.interrupted, Terminated):
             from .console import Console
-            # on the wall clock the deployment runs while the console reads (TaskBrowser);
-            # on the simulated clock it waits for `run SECONDS`
-            Console(session, live=args.realtime).loop()
+            # on the wall clock the deployment runs while the console reads (TaskBrowser),
+            # and what the scripts say after their wait runs when it quits; on the simulated
+            # clock it waits for `run SECONDS`
+            if live:
+                session.progress = None        # a bar would draw over the prompt
+            Console(session, live=live).loop()
         elif not session.ran:
             if args.duration is None and not any(c.activity.period > 0 for c in session.engine.components.values()):
                 log.info("nothing periodic to run")
@@ -278,22 +293,23 @@ def _main(args: argparse.Namespace, setup: Any = None) -> int:
                 session.run(args.duration)
     except ScriptError as exc:
         print(str(exc), file=sys.stderr)
-        return _fail(session, args, 2)
+        return _fail(session, args, 1 if session.ran else 2)   # after the run: it did run
     except DeployerError as exc:
         print(f"deployer: {exc}", file=sys.stderr)
         return _fail(session, args, 1 if session.ran else 2)
     except KeyboardInterrupt as exc:
         interrupted = exc
     try:
-        session.close()
+        with _signals_held():
+            session.close()
     except DeployerError as exc:   # the record's last rows could not be written
         print(f"deployer: {exc}", file=sys.stderr)
         return 1
     report(session, args)
     interrupted = interrupted or session.engine.interrupted
     if interrupted is not None:
-        print("terminated (SIGTERM)" if isinstance(interrupted, _Terminated) else "interrupted", file=sys.stderr)
-        return 143 if isinstance(interrupted, _Terminated) else 130
+        print("terminated (SIGTERM)" if isinstance(interrupted, Terminated) else "interrupted", file=sys.stderr)
+        return 143 if isinstance(interrupted, Terminated) else 130
     if session.failures:
         print(f"deployer: {len(session.failures)} scheduled statement(s) failed:", file=sys.stderr)
         for t, stmt, msg in session.failures:
@@ -303,7 +319,8 @@ def _main(args: argparse.Namespace, setup: Any = None) -> int:
 
 def _fail(session: Session, args: argparse.Namespace, status: int) -> int:
     try:
-        session.close()
+        with _signals_held():
+            session.close()
     except Exception as exc:  # already failing: say it, keep the first error's status
         print(f"deployer: while shutting down: {exc}", file=sys.stderr)
     if args.debug:

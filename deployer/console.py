@@ -81,6 +81,7 @@ class Console:
         self.live = live
         self._runner: threading.Thread | None = None
         self._run_error: BaseException | None = None
+        self._said_stopped = False
 
     def say(self, text: str) -> None:
         print(text, file=self.stdout)
@@ -96,6 +97,7 @@ class Console:
             self._start_live()
         try:
             while True:
+                self._say_if_stopped()
                 prompt = f"{self.cwd.name if self.cwd else name} [t={self.session.engine.now():.3f}]> "
                 if interactive:
                     try:
@@ -108,9 +110,7 @@ class Console:
                         break
                 if not self.handle(line.strip()):
                     break
-        except KeyboardInterrupt:
-            self.say("interrupted")
-        finally:
+        finally:   # Ctrl-C or SIGTERM: the deployment is stopped, the command says how it ended
             self._stop_live()
 
     # -- the live deployment -------------------------------------------------------------
@@ -123,14 +123,22 @@ class Console:
         self._runner = threading.Thread(target=run, name="deployment", daemon=True)
         self._runner.start()
 
+    def _say_if_stopped(self) -> None:
+        """Say it once when the live deployment ended by itself (finished, failed)."""
+        runner = self._runner
+        if runner is not None and not runner.is_alive() and not self._said_stopped:
+            self._said_stopped = True
+            why = self._run_error or self.session.engine.finish_reason
+            self.say(f"the deployment stopped: {why}")
+
     def _stop_live(self) -> None:
         if self._runner is None:
             return
         self.session.engine.request_finish("console", "quit")
         self._runner.join(timeout=self.TIMEOUT_S)
         self._runner = None
-        if self._run_error is not None:
-            self.say(f"the deployment stopped: {self._run_error}")
+        if self._run_error is not None and not isinstance(self._run_error, KeyboardInterrupt):
+            raise self._run_error
 
     def _in_engine(self, fn: Any) -> None:
         """Run ``fn`` between two ticks when live (now otherwise); errors come back here."""

@@ -277,10 +277,10 @@ class TaskContext(Service):
         if not self._check("start"):
             return False
         self._forget_reports("start")
+        self._wake_tick = NEVER            # before the hook: it may ask for a wake-up
         if self._guarded(self._start_checked, "start"):
             self.state = State.Running
             self._triggered = False
-            self._wake_tick = NEVER
             if self.engine is not None:
                 self.engine.on_started(self)
             return True

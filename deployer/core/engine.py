@@ -21,7 +21,7 @@ import networkx as nx
 from .activity import Activity
 from .clock import RealtimeClock, SimClock
 from .component import NEVER, TaskContext
-from .errors import ScheduleError
+from .errors import ScheduleError, Terminated
 from .lifecycle import State
 from .profile import Profile
 from .realtime import realtime_process, requested_priority
@@ -189,10 +189,14 @@ class Engine:
         if self.clock.tick == 0:
             self.clock.dt_ns = self.base_dt_ns
         elif self.clock.dt_ns != self.base_dt_ns:
-            # keep simulated time continuous across a change of base tick
-            t_ns = self.clock.tick * self.clock.dt_ns
+            # keep simulated time continuous across a change of base tick, and the
+            # components' wake-ups (wake_after) at the same times
+            old_dt, t_ns = self.clock.dt_ns, self.clock.tick * self.clock.dt_ns
             self.clock.dt_ns = self.base_dt_ns
             self.clock.tick = -(-t_ns // self.base_dt_ns)
+            for c in self.components.values():
+                if c._wake_tick != NEVER:
+                    c._wake_tick = -(-c._wake_tick * old_dt // self.base_dt_ns)
         slaves: dict[str, list[TaskContext]] = {}
         for c in self.components.values():
             if c.activity.slave and c.activity.master:
@@ -318,7 +322,7 @@ class Engine:
                                     else expected)
         except KeyboardInterrupt as exc:    # Ctrl-C, or SIGTERM as the deployer command raises it
             self.interrupted = exc
-            self.finish_reason = "terminated (SIGTERM)" if type(exc).__name__ == "_Terminated" else "interrupted"
+            self.finish_reason = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
         finally:
             if progress is not None:
                 progress.close()

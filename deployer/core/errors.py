@@ -25,6 +25,11 @@ class LifecycleError(DeployerError):
     """A lifecycle transition is not allowed or was refused."""
 
 
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is (the deployer command raises it from its handler):
+    the run ends, the components are stopped and the records flushed."""
+
+
 class ScheduleError(DeployerError):
     """The data-flow graph cannot be scheduled (an algebraic loop)."""
 

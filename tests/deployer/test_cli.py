@@ -240,3 +240,33 @@ def test_registering_a_library_type_again_warns(caplog):
         assert "component type MATH::Gain was blocks.math.gain.Gain" in msg and "MYPKG::Gain" in msg
     finally:
         component("MATH::Gain")(original)
+
+
+@pytest.mark.parametrize("argv, words", [
+    (["myscrpt"], "no script given: 'myscrpt' is not a file, so it reads as the deployer's name"),
+    (["myscrpt", "a.ops"], "then give the scripts with -s ('deployer myscrpt -s a.ops')"),
+])
+def test_a_misspelt_script_is_not_silently_taken_for_a_name(tmp_path, monkeypatch, capsys, argv, words):
+    write(tmp_path, "a.ops", "")
+    monkeypatch.chdir(tmp_path)
+    with pytest.raises(SystemExit) as exit_:
+        main(argv)
+    assert exit_.value.code == 2 and words in capsys.readouterr().err
+
+
+def test_interactive_realtime_opens_the_console_live_even_with_a_waiting_script(tmp_path, monkeypatch, capsys):
+    import io
+    import time as time_
+
+    class Slow(io.StringIO):
+        def readline(self, *a):
+            time_.sleep(0.3)
+            return super().readline(*a)
+    path = script(tmp_path, CHAIN + 'waitForInterrupt()\nprint.ln("after the wait: ", Ramp.out.last()[0] > 0.0)\n')
+    monkeypatch.setattr("sys.stdin", Slow("time\nquit\n"))
+    assert main([path, "-i", "--realtime", "-l", "Error"]) == 0
+    out = capsys.readouterr().out
+    assert "the deployment runs meanwhile" in out
+    shown = [float(line.split()[0]) for line in out.splitlines() if line.endswith(" s") and line[0].isdigit()]
+    assert shown and shown[0] > 0.1               # it ran on the wall clock while the console read
+    assert "after the wait: true" in out           # the rest of the script, after quit

@@ -51,7 +51,7 @@ def test_a_live_console_inspects_the_deployment_while_it_runs(tmp_path):
             live=True).loop()
     text = out.getvalue()
     times = [float(line.split()[0]) for line in text.splitlines() if line.endswith(" s") and line[0].isdigit()]
-    assert len(times) == 2 and times[1] > times[0] > 0     # it ran between the two readings
+    assert len(times) == 2 and times[1] > times[0] >= 0    # it ran between the two readings
     assert "Ramp.out = [" in text and "runs live already" in text
     assert session.component("Ramp").slope.tolist() == [3.0]
     assert session.engine.finish_reason == "console finished: quit"

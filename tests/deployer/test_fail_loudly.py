@@ -144,6 +144,23 @@ def test_sigterm_is_handled_like_ctrl_c(tmp_path):
     assert all(math.isclose(b - a, 0.001) for a, b in zip(t, t[1:]))
 
 
+def test_sigterm_in_the_first_scripts_wait_ends_the_command(tmp_path):
+    """OCL runs the next -s script after Ctrl-C in a wait; SIGTERM ends the command."""
+    (tmp_path / "rec.ops").write_text(RECORDED + "waitForInterrupt()\n")
+    (tmp_path / "next.ops").write_text('require("print")\nprint.ln("the next script ran")\n')
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}
+    proc = subprocess.Popen([sys.executable, "-m", "deployer.cli", "-s", "rec.ops", "-s", "next.ops",
+                             "--record", "rec.csv", "--quiet"], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        _wait_for(tmp_path / "rec.csv", 50)
+        proc.send_signal(signal.SIGTERM)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 143 and "the next script ran" not in out and "Traceback" not in err
+
+
 def test_sigkill_loses_at_most_a_tenth_of_a_second_of_rows_and_never_tears_one(tmp_path):
     """A slow record (10 rows a simulated second) would sit in a 64 kB buffer for minutes;
     pushed every 0.1 s of wall time, the file grows at least that often."""
