@@ -2,7 +2,6 @@
 from __future__ import annotations
 
 import logging
-import math
 from pathlib import Path
 
 import numpy as np
@@ -10,6 +9,8 @@ import numpy as np
 from deployer.core import InputPort, LifecycleError, NewData, Property, TaskContext, component
 from deployer.core.files import output_path
 from deployer.core.samples import conform
+
+from .sizes import vector_sizes
 
 log = logging.getLogger("deployer")
 
@@ -46,10 +47,12 @@ class TraceCrash(TaskContext):
     fails, an error names the file and the reason.
     """
 
-    vector_sizes = Property("array", [], "size of each input vector, one entry per input")
-    buffersize = Property("int", 16384, "number of rows kept: the last ones before stop")
-    filename = Property("string", "data.txt", "file written at stop (tab-separated text)")
-    Ts = Property("double", 0.001, "time step between rows in the file's Time column", unit="s")
+    vector_sizes = vector_sizes([])
+    buffersize = Property("int", 16384, "number of rows kept: the last ones before stop", min=1)
+    filename = Property("string", "data.txt", "file written at stop (tab-separated text)",
+                        check=lambda comp, v: "is empty" if v == "" else None)
+    Ts = Property("double", 0.001, "time step between rows in the file's Time column", unit="s",
+                  positive=True)
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
@@ -63,16 +66,8 @@ class TraceCrash(TaskContext):
 
     # -- lifecycle -----------------------------------------------------------------------
     def configure_hook(self) -> bool:
-        sizes = [float(v) for v in self.vector_sizes]
-        self.require(bool(sizes), f"{self.name}: property vector_sizes is empty: give one size "
-                                  "per input, e.g. array(3.0, 3.0, 4.0)")
-        self.require(all(math.isfinite(s) and s >= 1 and s.is_integer() for s in sizes),
-                     f"{self.name}: property vector_sizes must hold whole sizes of at least 1, "
-                     f"got {sizes}")
-        self.require(self.filename != "", f"{self.name}: property filename is empty")
-        self.require(math.isfinite(self.Ts) and self.Ts > 0,
-                     f"{self.name}: property Ts must be a positive time step, got {self.Ts}")
-        self._make_inputs([int(s) for s in sizes])
+        self.check_properties()   # the real scripts set everything before configure
+        self._make_inputs([int(s) for s in self.vector_sizes])
         self._allocate()
         return True
 
@@ -135,8 +130,11 @@ class TraceCrash(TaskContext):
                 f.write("\t".join(self.header()) + "\n")
                 f.writelines(line % (t, *row) for t, row in zip(times.tolist(), table.tolist()))
         except OSError as exc:
-            log.error("%s: could not write its black box (%d rows) to %s: %s", self.name,
-                      len(table), path, exc.strerror or exc)
+            why = f"could not write its black box ({len(table)} rows) to {path}: {exc.strerror or exc}"
+            if self.engine is not None:   # a failure of the run: it is summed up, exit status 1
+                self.engine.report_failure(self, why)
+            else:
+                log.error("%s: %s", self.name, why)
             return False
         log.info("%s: wrote its black box (%d rows) to %s", self.name, len(table), path)
         return True
@@ -151,8 +149,7 @@ class TraceCrash(TaskContext):
 
     def _allocate(self) -> None:
         """The rings for the current ``buffersize`` (new ones only when it changed)."""
-        rows = self.buffersize
-        self.require(rows >= 1, f"{self.name}: property buffersize must be at least 1, got {rows}")
+        rows = self.buffersize              # >= 1: the core checked the declaration
         if self._capacity == rows:
             return
         self._slots, self._capacity = [], 0  # the old rings go before the new ones are made

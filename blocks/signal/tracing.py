@@ -1,12 +1,15 @@
 """Signal::Tracing: record vector inputs to a CSV file, streaming."""
 from __future__ import annotations
 
-import numpy as np
+import math
+from typing import Any
 
 from deployer.core import NewData, Property, TaskContext, component
 from deployer.core.files import output_path
 from deployer.core.recorder import CsvLog, port_sample
-from deployer.core.types import flatten
+from deployer.core.samples import conform
+
+from .sizes import vector_sizes
 
 
 @component("Signal::Tracing")
@@ -17,7 +20,8 @@ class Tracing(TaskContext):
     samples in memory until stop, so a failure or Ctrl-C loses nothing; ``buffersize``
     still bounds the number of rows (0: unbounded). Columns are named after the
     output port feeding each input (``Controller.jointErrors[0]``), time comes from
-    the engine clock. Stop pushes the rows to disk and keeps the file open: a start
+    the engine clock; an input reads NaN until it first writes (its columns are declared
+    by ``vector_sizes``, so a late input keeps them). Stop pushes the rows to disk and keeps the file open: a start
     after it (a supervisor restarting the part after a safety trip) appends to the same
     file instead of overwriting the log of the trip; cleanup closes it, and the next
     start after a configure begins a new file. When the folder of ``filename`` does not
@@ -25,24 +29,24 @@ class Tracing(TaskContext):
     says where.
     """
 
-    vector_sizes = Property("array", [1.0], "size of each input vector, one entry per input")
-    buffersize = Property("double", 0.0, "maximum number of rows recorded (0: unbounded)")
-    filename = Property("string", "tracing.csv", "CSV file written")
+    vector_sizes = vector_sizes([1.0])
+    buffersize = Property("double", 0.0, "maximum number of rows recorded (0: unbounded)", min=0.0)
+    filename = Property("string", "tracing.csv", "CSV file written",
+                        check=lambda comp, v: "is empty" if v == "" else None)
     Ts = Property("double", 0.001, "sampling time of the traced loop (kept for compatibility)", unit="s")
-
-    def configure_hook(self) -> bool:
-        sizes = [int(v) for v in self.vector_sizes]
-        self.require(sizes and all(s > 0 for s in sizes),
-                     f"{self.name}: vector_sizes must list positive sizes, got {list(self.vector_sizes)}")
-        self.require(self.filename != "", f"{self.name}: filename is empty")
-        self._sizes = sizes
-        self.inputs = [self.add_input(f"in{i + 1}", "doubles", event=(i == 0), size=s)
-                       for i, s in enumerate(sizes)]
-        return True
 
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.log: CsvLog | None = None
+        self.inputs: list = []
+        self._sizes: list[int] = []
+
+    def configure_hook(self) -> bool:
+        self.check_properties()   # the real scripts set everything before configure
+        self._sizes = [int(v) for v in self.vector_sizes]
+        self.inputs = [self.add_input(f"in{i + 1}", "doubles", event=(i == 0), size=s)
+                       for i, s in enumerate(self._sizes)]
+        return True
 
     def start_hook(self) -> bool:
         path = output_path(self, self.filename)
@@ -51,7 +55,15 @@ class Tracing(TaskContext):
             self.log = None
         if self.log is None:
             self.log = CsvLog(path)
+            # the columns are declared: named after the port feeding each input, as many
+            # as its vector_sizes entry says, whenever it writes
+            self.log.set_columns([f"{self._source(p)}[{j}]" for p, n in zip(self.inputs, self._sizes)
+                                  for j in range(n)])
         return True
+
+    @staticmethod
+    def _source(port: Any) -> str:
+        return port.channels[0].output.full_name if port.channels else port.full_name
 
     def update_hook(self) -> None:
         status, _ = self.inputs[0].read()
@@ -59,39 +71,15 @@ class Tracing(TaskContext):
             return
         if self.buffersize > 0 and self.log.rows >= self.buffersize:
             return
-        if self.log.columns is not None:
-            samples = []
-            for port in self.inputs:
-                if port is not self.inputs[0]:
-                    port.read()
-                samples.append(port_sample(port))
-            # the usual row, 1-D float64 arrays of the declared sizes, as a list of floats:
-            # add_values formats each number as repr(float(v)), the same text for a float
-            # as for the numpy scalar that iterating the concatenated array gives, without
-            # making one numpy scalar per column
-            row: list[float] = []
-            for x, n in zip(samples, self._sizes):
-                if type(x) is not np.ndarray or x.dtype != np.float64 or x.shape != (n,):
-                    break
-                row += x.tolist()
-            else:
-                self.log.add_values(self.time(), row)
-                return
-            if all(x is not None and len(x) == n for x, n in zip(samples, self._sizes)):
-                self.log.add_values(self.time(), np.concatenate(samples))
-                return
-        values = []
-        complete = True
-        for port in self.inputs:
+        # a float per column: each input's latest sample by the library's size rule (NaN
+        # until an input first writes), one join for the row
+        row: list[float] = []
+        for port, n in zip(self.inputs, self._sizes):
             if port is not self.inputs[0]:
                 port.read()
-            sample = port_sample(port)
-            if sample is None:
-                complete = False
-                continue
-            source = port.channels[0].output.full_name if port.channels else port.full_name
-            values.extend(flatten(source, sample))
-        self.log.add(self.time(), values, complete)
+            x = port_sample(port)
+            row += [math.nan] * n if x is None else conform(self, port.name, x, n).tolist()
+        self.log.add_values(self.time(), row)
 
     def stop_hook(self) -> None:
         if self.log is not None:

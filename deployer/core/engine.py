@@ -341,6 +341,12 @@ class Engine:
         self.exceptions.append((self.now(), comp.name, message))
         log.error("t=%.4f s: component %s entered the Exception state: %s", self.now(), comp.name, message)
 
+    def report_failure(self, comp: TaskContext, message: str) -> None:
+        """A component failed at something it could not take back (a file it could not
+        write) without leaving its state: the run's summary names it, the exit status is 1."""
+        self.exceptions.append((self.now(), comp.name, message))
+        log.error("t=%.4f s: %s: %s", self.now(), comp.name, message)
+
     def shutdown(self) -> None:
         """Stop and clean up every component (reverse deployment order), then run exit hooks."""
         for comp in reversed(list(self.components.values())):

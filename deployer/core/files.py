@@ -48,7 +48,7 @@ def describe_written(engine: Any) -> list[str]:
     cwd = Path.cwd()
     for key, existed in engine.files.items():
         p = Path(key)
-        if not p.exists():
+        if not p.is_file():          # never written (a failed write), or not a file
             continue
         try:
             shown = p.relative_to(cwd)

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import atexit
 import csv
+import io
 import logging
 import math
 import time
@@ -40,9 +41,9 @@ _hooked = False
 
 
 def flush_all() -> None:
-    """Push the rows every open CSV log has written to disk (never raises). Rows still
-    held for a header are left held: fixing the header early would drop the columns of
-    ports that have not delivered yet."""
+    """Push the rows every open CSV log has written to disk (never raises). Rows a
+    Reporter still holds for its header stay held: fixing the header early would drop the
+    columns of ports whose size shows only at their first write."""
     for log in list(_OPEN):
         try:
             log.push()
@@ -73,43 +74,28 @@ def _hook() -> None:
 
 
 class CsvLog:
-    """Write rows of (time, named numbers) to CSV with a header fixed from the data."""
+    """Write rows of (time, numbers) to CSV under a header of named columns."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self._file: IO[str] | None = open(self.path, "w", newline="", buffering=1 << 16)
-        self._writer = csv.writer(self._file)
         self.columns: list[str] | None = None
-        self._held: list[tuple[float, dict[str, float]]] = []
         self.rows = 0
         self._pushed = time.monotonic()
         _OPEN.add(self)
         _hook()
 
-    def add(self, t: float, values: list[tuple[str, float]], complete: bool = True) -> None:
-        """Append one row; ``complete`` says every source has produced a sample."""
-        if self._file is None:
-            return
-        if self.columns is None:
-            self._held.append((t, dict(values)))
-            if complete or len(self._held) >= _HOLD_LIMIT:
-                self._fix_header()
-            return
-        row = dict(values)
-        self._write(t, row)
-
     def set_columns(self, columns: list[str]) -> None:
-        """Fix the header now (rows held by ``add`` are written under it)."""
+        """Write the header (once, before the first row)."""
         if self.columns is None and self._file is not None:
             self.columns = list(columns)
-            self._writer.writerow(["time", *self.columns])
-            held, self._held = self._held, []
-            for t, row in held:
-                self._write(t, row)
+            header = io.StringIO()
+            csv.writer(header).writerow(["time", *self.columns])   # quotes a name that needs it
+            self._guarded(self._file.write, header.getvalue())
 
     def add_values(self, t: float, numbers: Any) -> None:
-        """Append a row of numbers in column order (the fast path, once the header is fixed)."""
+        """Append a row of numbers in column order."""
         if self._file is not None:
             # every field is a float's repr, which csv never quotes: one join writes the
             # bytes csv.writer would (its line ends in \r\n)
@@ -133,27 +119,10 @@ class CsvLog:
             raise RecordError(f"writing the record {self.path} failed: {exc.strerror or exc} "
                               f"after {self.rows} rows") from None
 
-    def _fix_header(self) -> None:
-        cols: dict[str, None] = {}
-        for _, row in self._held:
-            cols.update(dict.fromkeys(row))
-        self.columns = list(cols)
-        self._writer.writerow(["time", *self.columns])
-        for t, row in self._held:
-            self._write(t, row)
-        self._held.clear()
-
-    def _write(self, t: float, row: dict[str, float]) -> None:
-        self._writer.writerow([repr(t), *(_fmt(row.get(c, math.nan)) for c in self.columns)])
-        self.rows += 1
-
     def flush(self) -> None:
-        """Write held rows and push the buffer to disk."""
-        if self._file is None:
-            return
-        if self.columns is None and self._held:
-            self._fix_header()
-        self._guarded(self._file.flush)
+        """Push the buffer to disk."""
+        if self._file is not None:
+            self._guarded(self._file.flush)
 
     @property
     def closed(self) -> bool:
@@ -161,7 +130,7 @@ class CsvLog:
         return self._file is None
 
     def push(self) -> None:
-        """Push the written rows to disk (held rows stay held)."""
+        """Push the written rows to disk (``flush_all`` calls it when an error is logged)."""
         if self._file is not None:
             self._file.flush()
 
@@ -172,10 +141,6 @@ class CsvLog:
             self._file.close()
             self._file = None
         _OPEN.discard(self)
-
-
-def _fmt(v: float) -> str:
-    return repr(float(v))
 
 
 def port_sample(port: Port) -> Any:

@@ -2,6 +2,7 @@
 import csv
 
 import numpy as np
+import pytest
 
 from blocks.signal.tracing import Tracing
 from deployer.testing import Harness
@@ -67,3 +68,26 @@ def test_a_relative_file_whose_folder_exists_is_used_as_it_is(tmp_path, monkeypa
     assert len((tmp_path / "logs" / "trace.csv").read_text().splitlines()) == 3
     assert not (tmp_path / "trace.csv").exists()
     assert not [r for r in caplog.records if "trace.csv" in r.getMessage()]
+
+
+def test_an_input_that_writes_late_has_its_declared_columns_and_reads_nan_until_then(tmp_path):
+    import csv
+    h = Harness(Tracing, {"vector_sizes": [1.0, 2.0], "filename": str(tmp_path / "t.csv")})
+    for k in range(4):
+        if k >= 2:
+            h.feed("in2", np.array([10.0 * k, 20.0 * k]))
+        h.feed("in1", np.array([float(k)]))
+        h.step()
+    h.comp.stop()
+    with open(tmp_path / "t.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    assert rows[0] == ["time", "driver.feed_in1[0]", "driver.feed_in2[0]", "driver.feed_in2[1]"]
+    assert rows[1][2:] == ["nan", "nan"] and rows[4][2:] == ["30.0", "60.0"]
+    assert {len(r) for r in rows} == {4}
+
+
+def test_vector_sizes_cannot_change_while_it_runs(tmp_path):
+    from deployer.core.errors import PropertyTypeError
+    h = Harness(Tracing, {"vector_sizes": [1.0], "filename": str(tmp_path / "t.csv")})
+    with pytest.raises(PropertyTypeError, match="cannot change while uut runs"):
+        h.comp.property("vector_sizes").set([5.0, 5.0])
