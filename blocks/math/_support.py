@@ -9,19 +9,10 @@ from typing import Any
 
 import numpy as np
 
+from deployer.core.types import entries, shown
 
 #: A ``Property(check=...)`` rule: what is wrong with ``value`` for the component, or None.
 Check = Callable[[Any, Any], "str | None"]
-
-
-def shown(value: Any) -> str:
-    """A property value as the core's messages show it: ``[1, 2.5]``."""
-    items = np.asarray(value).tolist() if not isinstance(value, list) else value
-    return "[" + ", ".join(f"{x:g}" if isinstance(x, float) else str(x) for x in items) + "]"
-
-
-def _entries(k: int) -> str:
-    return f"{k} entr{'y' if k == 1 else 'ies'}"
 
 
 def ordered(lower: str, upper: str) -> tuple[Check, Check]:
@@ -57,7 +48,7 @@ def one_per_element(sizes: str, of: str = "the inputs") -> Check:
         total = sum(parts)
         if len(value) == total:
             return None
-        return (f"has {_entries(len(value))} ({shown(value)}), one per element of {of}: "
+        return (f"has {entries(len(value))} ({shown(value)}), one per element of {of}: "
                 f"{sizes} {parts} sum to {total}")
     return rule
 

@@ -9,7 +9,8 @@ import numpy as np
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component, operation
 from deployer.core.samples import conform, invalid
 
-from blocks.math._support import ordered, shown
+from blocks.math._support import ordered
+from deployer.core.types import shown
 
 log = logging.getLogger("deployer")
 

@@ -280,4 +280,4 @@ def _coerce_policy(value: Any, what: str) -> ConnPolicy:
 
 
 # a script value type (``var ConnPolicy cp``), never a property's or a port's
-register_type("ConnPolicy", ConnPolicy, coerce=_coerce_policy)
+register_type("ConnPolicy", ConnPolicy, coerce=_coerce_policy, script=("ConnPolicy",), property_type=False)

@@ -9,10 +9,8 @@ from typing import Any
 import numpy as np
 
 from .errors import PropertyTypeError
-from .types import coerce, lookup_type
+from .types import PROPERTY_TYPES, coerce, entries, is_sequence, lookup_type, shown
 
-#: The types a property may have (the value types of the registry, core/types.py).
-PROPERTY_TYPES = ("double", "int", "uint", "bool", "string", "array", "strings", "ints")
 
 @dataclass
 class Property:
@@ -71,7 +69,7 @@ class Property:
         if self.size is not None:
             n = getattr(owner, self.size, None)
             if isinstance(n, (int, np.integer)) and not isinstance(n, bool) and len(value) != n:
-                return f"has {_entries(len(value))} ({_show(value)}), {self.size} is {n}"
+                return f"has {entries(len(value))} ({shown(value)}), {self.size} is {n}"
         numbers = _numbers(self.type, value)
         for i, v in numbers:
             where = f"[{i}]" if i is not None else ""
@@ -99,17 +97,6 @@ def _numbers(type_name: str, value: Any) -> list[tuple[int | None, float]]:
 def joined(what: str, problem: str) -> str:
     """``what`` and a ``Property.problem``: ``property G.gain[1] = nan is not ...``."""
     return what + ("" if problem.startswith(("[", " ")) else " ") + problem
-
-
-def _entries(k: int) -> str:
-    return f"{k} entr{'y' if k == 1 else 'ies'}"
-
-
-def _show(v: Any) -> str:
-    items = list(np.asarray(v).tolist()) if not isinstance(v, list) else v
-    text = ", ".join(f"{x:g}" if isinstance(x, float) else repr(x) if isinstance(x, str) else str(x)
-                     for x in items[:6])
-    return "[" + text + (", ..." if len(items) > 6 else "") + "]"
 
 
 class PropertySlot:
@@ -155,7 +142,7 @@ class PropertySlot:
         if problem:
             old = self.get()
             raise PropertyTypeError(f"{joined(what, problem)}: refused while {self.owner.name} runs; "
-                                    f"it stays {_show(old) if _is_seq(old) else repr(old)}")
+                                    f"it stays {shown(old) if is_sequence(old) else repr(old)}")
 
     def check(self) -> str | None:
         """What is wrong with the current value (``property X.p ...``), or None."""
@@ -182,11 +169,7 @@ class PropertySlot:
 _UNSET = object()
 
 
-def _is_seq(v: Any) -> bool:
-    return isinstance(v, (list, tuple, np.ndarray))
-
-
 def _same(a: Any, b: Any) -> bool:
-    if _is_seq(a) or _is_seq(b):
-        return _is_seq(a) and _is_seq(b) and len(a) == len(b) and all(x == y for x, y in zip(list(a), list(b)))
+    if is_sequence(a) or is_sequence(b):
+        return is_sequence(a) and is_sequence(b) and len(a) == len(b) and all(x == y for x, y in zip(list(a), list(b)))
     return bool(a == b)

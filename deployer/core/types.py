@@ -28,15 +28,27 @@ class TypeInfo:
 
 _REGISTRY: dict[str, TypeInfo] = {}
 _ALIASES: dict[str, str] = {}
+#: How scripts and properties spell the value types (``var array x``, ``Property("array")``)
+#: -> the spelling a value of it has (``float`` is a double).
+SCRIPT_TYPES: dict[str, str] = {}
+#: The value types a property may have (not ConnPolicy, a script's value only).
+PROPERTY_TYPES: list[str] = []
 
 
 def register_type(name: str, default: Callable[[], Any], sized: bool = False,
-                  aliases: tuple[str, ...] = (), coerce: Callable[[Any, str], Any] | None = None) -> TypeInfo:
-    """Register a value type under its RTT name (and aliases such as the ROS package path)."""
+                  aliases: tuple[str, ...] = (), coerce: Callable[[Any, str], Any] | None = None,
+                  script: tuple[str, ...] = (), property_type: bool = True) -> TypeInfo:
+    """Register a value type under its RTT name (and aliases such as the ROS package path);
+    ``script``: how scripts spell it, the first the value's own spelling; ``property_type``:
+    whether a property may have it."""
     info = TypeInfo(name, default, sized, coerce)
     _REGISTRY[name] = info
     for alias in aliases:
         _ALIASES[alias] = name
+    for spelling in script:
+        SCRIPT_TYPES[spelling] = script[0]
+    if script and property_type:
+        PROPERTY_TYPES.append(script[0])
     return info
 
 
@@ -47,12 +59,6 @@ def lookup_type(name: str) -> TypeInfo:
         return _REGISTRY[name]
     except KeyError:
         raise not_found("type", name, "the type registry", [*_REGISTRY, *_ALIASES]) from None
-
-
-def value_type_names() -> list[str]:
-    """The names (and aliases) a property or a script variable may be declared with."""
-    names = [n for n, t in _REGISTRY.items() if t.coerce is not None]
-    return names + [a for a, n in _ALIASES.items() if _REGISTRY[n].coerce is not None]
 
 
 def coerce(type_name: str, value: Any, what: str) -> Any:
@@ -95,29 +101,44 @@ def _is_integral(v: Any) -> bool:
 
 
 def _value_type(name: str, accept: Callable[[Any], bool], convert: Callable[[Any], Any],
-                default: Callable[[], Any], aliases: tuple[str, ...] = (), sized: bool = False) -> None:
+                default: Callable[[], Any], aliases: tuple[str, ...] = (), sized: bool = False,
+                script: tuple[str, ...] = ()) -> None:
     def coerce_(value: Any, what: str) -> Any:
         if accept(value):
             return convert(value)
         raise PropertyTypeError(f"{what} expects {name}, got {describe(value)}")
-    register_type(name, default, sized, aliases, coerce_)
+    register_type(name, default, sized, aliases, coerce_, script=script or (name,))
 
 
-def _is_seq(v: Any) -> bool:
+def is_sequence(v: Any) -> bool:
+    """True for a list, a tuple or an array (a vector value)."""
     return isinstance(v, (list, tuple, np.ndarray))
 
 
+def entries(k: int) -> str:
+    """``1 entry``, ``3 entries``."""
+    return f"{k} entr{'y' if k == 1 else 'ies'}"
+
+
+def shown(v: Any) -> str:
+    """A vector as the messages show it: ``[1, 2.5, 'a']`` (the first six entries)."""
+    items = list(np.asarray(v).tolist()) if not isinstance(v, list) else v
+    text = ", ".join(f"{x:g}" if isinstance(x, float) else repr(x) if isinstance(x, str) else str(x)
+                     for x in items[:6])
+    return "[" + text + (", ..." if len(items) > 6 else "") + "]"
+
+
 # the script and property types; a sample on a port of type doubles is a float vector
-_value_type("double", _is_number, float, float, aliases=("float",))
+_value_type("double", _is_number, float, float, aliases=("float",), script=("double", "float"))
 _value_type("int", _is_integral, int, int)
 _value_type("uint", lambda v: _is_integral(v) and v >= 0, int, int)
 _value_type("bool", lambda v: isinstance(v, (bool, np.bool_)), bool, bool)
 _value_type("string", lambda v: isinstance(v, str), str, str)
 # a scalar for a size-1 array is unambiguous (RTT promotes nothing)
-_value_type("doubles", lambda v: _is_number(v) or (_is_seq(v) and all(_is_number(x) for x in v)),
+_value_type("doubles", lambda v: _is_number(v) or (is_sequence(v) and all(_is_number(x) for x in v)),
             lambda v: np.array([float(v)]) if _is_number(v) else np.array(v, dtype=float),
-            lambda: np.zeros(0), aliases=("array", "std::vector<double>"), sized=True)
-_value_type("ints", lambda v: _is_seq(v) and all(_is_integral(x) for x in v), lambda v: [int(x) for x in v], list)
+            lambda: np.zeros(0), aliases=("array", "std::vector<double>"), sized=True, script=("array",))
+_value_type("ints", lambda v: is_sequence(v) and all(_is_integral(x) for x in v), lambda v: [int(x) for x in v], list)
 _value_type("strings", lambda v: isinstance(v, (list, tuple)) and all(isinstance(x, str) for x in v), list, list)
 
 

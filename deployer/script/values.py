@@ -14,13 +14,11 @@ import numpy as np
 from deployer.core.activity import PRIORITIES, SCHEDULERS
 from deployer.core.errors import DeployerError, PropertyTypeError
 from deployer.core.ports import ConnPolicy
-from deployer.core.types import coerce, describe, lookup_type
+from deployer.core.types import SCRIPT_TYPES, coerce, describe, lookup_type
 
-#: Script type names accepted after ``var``, mapped to the type they hold: the value types
-#: of the registry (core/types.py) as properties name them, and ConnPolicy.
-TYPE_NAMES = {"double": "double", "float": "double", "int": "int", "uint": "uint",
-              "bool": "bool", "string": "string", "array": "array", "strings": "strings",
-              "ints": "ints", "ConnPolicy": "ConnPolicy"}
+#: Script type names accepted after ``var``, mapped to the type they hold (the registry's,
+#: deployer/core/types.py).
+TYPE_NAMES = SCRIPT_TYPES
 
 #: Global constant names every script sees.
 CONSTANTS: dict[str, Any] = {
