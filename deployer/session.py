@@ -243,11 +243,11 @@ class Session:
         comps = self.engine.components
         for comp, props in self.deployer.overrides.items():
             if comp not in comps:
-                raise not_found("component", comp, f"the deployment (--set {comp}.{next(iter(props))})", comps)
+                raise not_found("component", comp, f"the deployment (set {comp}.{next(iter(props))})", comps)
             c = comps[comp]
             for prop in props:
                 if prop not in c.properties and prop not in c.property_aliases:
-                    raise not_found("property", prop, f"component {comp} (--set {comp}.{prop})",
+                    raise not_found("property", prop, f"component {comp} (set {comp}.{prop})",
                                     [*c.properties, *c.property_aliases])
 
     def _ports(self, names: Iterable[str] | None) -> list[Port]:

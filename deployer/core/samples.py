@@ -27,6 +27,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from .types import describe
+
 if TYPE_CHECKING:
     from .component import TaskContext
 
@@ -57,8 +59,8 @@ def conform(comp: TaskContext, port: str, sample: Any, n: int, short: str = PAD)
         try:
             x = np.asarray(sample, dtype=float)
         except (TypeError, ValueError):
-            comp.report_once(f"{port}:type", f"input {port} received a {type(sample).__name__}, "
-                             f"not {n} doubles: {RULE_INVALID}", logging.ERROR)
+            comp.report_once(f"{port}:type", f"input {port} received {describe(sample)}, not {n} "
+                             f"doubles: {RULE_INVALID}", logging.ERROR)
             return np.full(n, math.nan)
         if x.ndim != 1:
             x = x.ravel()

@@ -84,7 +84,7 @@ def describe(value: Any) -> str:
     if isinstance(value, (float, np.floating)):
         return f"double {value}"
     if isinstance(value, str):
-        return f"string {value!r}"
+        return f"string {str(value)!r}"
     if isinstance(value, (list, tuple, np.ndarray)):
         # the element that is not a number, so that "1e308" read as a string shows
         odd = [v for v in value if not _is_number(v)][:1]

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from analysis.mu import mu_bounds, mu_lower, mu_upper, mu_upper_all
 
@@ -35,7 +36,7 @@ def test_two_by_two_off_diagonal_has_mu_sqrt_of_product():
     assert np.linalg.norm(e, 2) > 2 * expected
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=examples(15), deadline=None)
 @given(st.integers(2, 3), st.integers(0, 10_000))
 def test_for_up_to_three_blocks_the_bounds_meet(n, seed):
     """For at most three complex blocks the D-scaled upper bound equals mu (Doyle 1982)."""

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from analysis.errors import AnalysisError
 from analysis.rga import rga, rga_number, transform
@@ -34,7 +35,7 @@ def test_two_by_two_has_the_closed_form():
     assert np.allclose(rga_number(p), 2 * np.abs(1 - expected) + 2 * np.abs(1 - expected))
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=examples(25), deadline=None)
 @given(st.integers(2, 4), st.integers(0, 10_000))
 def test_rows_and_columns_sum_to_one_and_scaling_does_not_matter(n, seed):
     p = _random(n, 3, seed)

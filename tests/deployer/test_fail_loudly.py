@@ -39,7 +39,7 @@ def run(argv, capsys):
 
 @pytest.mark.parametrize("item, words", [
     ("Rmap.slope=[1.0]", "has no component 'Rmap' (did you mean: Ramp?)"),
-    ("Ramp.slop=[1.0]", "component Ramp (--set Ramp.slop) has no property 'slop' (did you mean: slope?)"),
+    ("Ramp.slop=[1.0]", "component Ramp (set Ramp.slop) has no property 'slop' (did you mean: slope?)"),
 ])
 def test_a_set_naming_what_does_not_exist_is_an_error_before_the_run(chain, capsys, item, words):
     status, err = run([chain, "--duration", "0.01", "--set", item], capsys)

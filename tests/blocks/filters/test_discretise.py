@@ -2,6 +2,7 @@
 import numpy as np
 import pytest
 from hypothesis import given, settings, strategies as st
+from budget import examples
 from scipy import signal
 
 from blocks.filters import discretise as dz
@@ -28,7 +29,7 @@ freq = st.floats(0.5, 450.0)
 damp = st.floats(0.05, 2.0)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 @given(st.one_of(
     st.tuples(st.just("lp1"), freq), st.tuples(st.just("lp2"), freq, damp),
     st.tuples(st.just("ll"), freq, freq), st.tuples(st.just("wi"), freq),

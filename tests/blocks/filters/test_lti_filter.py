@@ -96,7 +96,7 @@ def test_an_unreadable_sample_writes_nan_and_does_not_touch_the_state(case, capl
     assert np.isnan(h.output("out")).all() and len(h.output("out")) == 2
     y2 = drive(h, x[15:])
     np.testing.assert_allclose(np.vstack([y1, y2]), reference(h, x), rtol=1e-12, atol=1e-12)
-    assert any(m.startswith("uut: input in received a str, not 2 doubles: it reads as NaN")
+    assert any(m.startswith("uut: input in received string 'not a vector', not 2 doubles: it reads as NaN")
                for m in warnings_of(caplog))
 
 

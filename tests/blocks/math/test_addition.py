@@ -60,7 +60,7 @@ def test_bad_samples_flow_to_the_output_instead_of_stopping_it(caplog):
     messages = [r.getMessage() for r in caplog.records]
     assert sum("input in2 received 1 values where 2 are expected" in m for m in messages) == 1
     assert sum("input in1_ev received 3 values where 2 are expected" in m for m in messages) == 1
-    assert sum("input in1_ev received a str" in m for m in messages) == 1
+    assert sum("input in1_ev received string 'garbage'" in m for m in messages) == 1
     assert h.comp.state == State.Running
 
 

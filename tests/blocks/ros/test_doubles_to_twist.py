@@ -37,7 +37,7 @@ def test_bad_samples_give_a_twist_of_what_came_said_once(caplog):
     msgs = [r.getMessage() for r in caplog.records if "uut" in r.getMessage()]
     assert len(msgs) == 2
     assert msgs[0].startswith("uut: input in received 2 values where 3 are expected: the missing")
-    assert msgs[1].startswith("uut: input in received a dict, not 3 doubles: it reads as NaN")
+    assert msgs[1].startswith("uut: input in received dict, not 3 doubles: it reads as NaN")
 
 
 def test_start_needs_in_connected():

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from blocks.ros.read_twist_msg import ReadTwistMsg
 from deployer.core import ConnPolicy, State, connect
@@ -196,7 +197,7 @@ event = st.tuples(st.integers(0, 40), st.lists(command, min_size=1, max_size=4))
 
 @given(events=st.lists(event, max_size=25), start_vel=st.sampled_from([0.7, 5.0]),
        acc_scale=st.sampled_from([1.0, 20.0]))
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=examples(40), deadline=None)
 def test_output_stays_within_limits_for_any_input_stream(events, start_vel, acc_scale):
     vmax, amax = np.array(PROPS["max_vel"]), acc_scale * np.array(PROPS["max_acc"])
     h = make({"max_start_vel": start_vel, "max_acc": amax.tolist()}, start=False)

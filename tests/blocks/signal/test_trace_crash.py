@@ -170,7 +170,7 @@ def test_a_sample_that_is_not_numbers_is_stored_as_nan_and_reported(
         h.run({"in1": np.array(["a", "b"])}, n=2)
     assert h.comp.state == State.Running
     assert np.isnan(h.comp.rows()).all()
-    assert len([r for r in caplog.records if "input in1 received a ndarray" in r.getMessage()]) == 1
+    assert len([r for r in caplog.records if "input in1 received a list of 2 elements (one is string 'a')" in r.getMessage()]) == 1
 
 
 # -- the file ------------------------------------------------------------------------------

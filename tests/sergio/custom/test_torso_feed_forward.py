@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from deployer.core import State
 from deployer.core.errors import PropertyTypeError
@@ -143,7 +144,7 @@ def _numpy_trunk_force(l1, l2, v2, mass_arms, m=math):
 @given(l1=st.floats(0.2, 0.5), l2=st.one_of(st.floats(0.3, 0.5), st.floats(allow_nan=True)),
        v2=st.one_of(st.sampled_from([0.0, -0.0, 1e-300, -1e-300]), st.floats(-1.0, 1.0)),
        m=st.floats(0.0, 20.0))
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 def test_trunk_force_on_floats_does_the_numpy_operations(l1, l2, v2, m):
     """With numpy's sin, cos and arccos in both (one implementation, one process: exact
     is right), the float version gives the numpy version's bits: the same operations in
@@ -166,7 +167,7 @@ def test_trunk_force_on_floats_does_the_numpy_operations(l1, l2, v2, m):
 # without bound; the exact test above covers those inputs.
 @given(l1=st.floats(0.259, 0.360), l2=st.floats(0.394, 0.456), v2=st.floats(-1.0, 1.0),
        m=st.floats(0.0, 20.0))
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=examples(200), deadline=None)
 @pytest.mark.parametrize("ulps", [0, 4, -4])
 def test_trunk_force_on_floats_agrees_with_numpy(ulps, l1, l2, v2, m):
     with np.errstate(all="ignore"):

@@ -5,6 +5,7 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from swapped_math import math_off_by, numpy_math
 from sergio.custom import torso_kinematics as tk
@@ -77,7 +78,7 @@ def test_gas_spring_round_trip_and_impossible_lengths():
 
 
 @given(q0=st.floats(0.15, 1.0), q2=st.floats(1.0, 2.3))
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=examples(60), deadline=None)
 def test_calliper_values_round_trip(q0, q2):
     offsets = np.array([-0.22986, -0.22312])  # SERGIO's, board order (trunk, leg)
     values = tk.calliper_values(q0, q2, offsets)
@@ -146,7 +147,7 @@ def test_float_versions_do_numpys_operations_over_the_ranges():
 
 
 @given(x=st.floats(allow_nan=True, allow_infinity=True))
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=examples(300), deadline=None)
 def test_float_versions_do_numpys_operations_on_any_float(x):
     _check_same_operations([x])
 
