@@ -83,7 +83,7 @@ class Tracing(TaskContext):
 
     def stop_hook(self) -> None:
         if self.log is not None:
-            self.log.flush()
+            self.log.push()
 
     def cleanup_hook(self) -> None:
         if self.log is not None:

@@ -1,9 +1,9 @@
 """Streaming CSV recording of port samples: the reporter behind ``--record``.
 
-Rows go straight to a buffered file, so a one-hour run costs no memory. The columns
-come from the recorded ports' declared types and sizes, so a port that writes late
-reads NaN until it does; only a port whose size shows at its first write holds the
-header back, for a bounded number of rows. ``flush`` is safe to call at any time: on a
+Rows go to the file as they come, in whole-row writes at least every PUSH_PERIOD, so a
+one-hour run costs no memory. The columns come from the recorded ports' declared types
+and sizes, so a port that writes late reads NaN until it does; only a port whose size
+shows at its first write holds the header back, for a bounded number of rows. ``push`` is safe to call at any time: on a
 failure, a safety trip or Ctrl-C the file holds everything up to the last completed
 tick. Every open log is pushed to disk when the runtime logs an error (a component
 failed, a safety tripped) and when the interpreter exits, so a process that dies after
@@ -29,10 +29,12 @@ from .ports import InputPort, Port
 from .types import flatten, lookup_type
 
 _HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
-#: Rows reach the OS at least this often (wall seconds): a process killed outright
-#: (SIGKILL, a power cut of the PC) loses at most this much of its record. Rows are
-#: pushed whole, so the file ends with a complete row.
+#: A row is handed to the OS once this long (wall seconds) has passed since the last
+#: write: a process killed outright (SIGKILL) loses at most the rows of that time (and
+#: the rows a Reporter holds while its header waits). Rows are written whole, so the
+#: file ends with a complete row.
 PUSH_PERIOD = 0.1
+_CHUNK = 1 << 16   # bytes held before a write regardless of time
 
 log = logging.getLogger("deployer")
 
@@ -74,12 +76,18 @@ def _hook() -> None:
 
 
 class CsvLog:
-    """Write rows of (time, numbers) to CSV under a header of named columns."""
+    """Write rows of (time, numbers) to CSV under a header of named columns.
+
+    The log keeps its own buffer of whole rows and hands them to the OS in one write
+    (unbuffered file), so a process killed outright leaves a file that ends with a
+    complete row: a library buffer would spill a full block, cutting a row in two."""
 
     def __init__(self, path: str | Path) -> None:
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._file: IO[str] | None = open(self.path, "w", newline="", buffering=1 << 16)
+        self._file: IO[bytes] | None = open(self.path, "wb", buffering=0)
+        self._held: list[str] = []      # whole rows not yet written
+        self._held_bytes = 0
         self.columns: list[str] | None = None
         self.rows = 0
         self._pushed = time.monotonic()
@@ -92,54 +100,57 @@ class CsvLog:
             self.columns = list(columns)
             header = io.StringIO()
             csv.writer(header).writerow(["time", *self.columns])   # quotes a name that needs it
-            self._guarded(self._file.write, header.getvalue())
+            self._hold(header.getvalue())
+            self.push()
 
     def add_values(self, t: float, numbers: Any) -> None:
         """Append a row of numbers in column order."""
         if self._file is not None:
             # every field is a float's repr, which csv never quotes: one join writes the
             # bytes csv.writer would (its line ends in \r\n)
-            self._guarded(self._file.write, ",".join([repr(t), *map(repr, map(float, numbers))]) + "\r\n")
+            self._hold(",".join([repr(t), *map(repr, map(float, numbers))]) + "\r\n")
             self.rows += 1
-            now = time.monotonic()
-            if now - self._pushed >= PUSH_PERIOD:
-                self._pushed = now
-                self._guarded(self._file.flush)
+            if self._held_bytes >= _CHUNK or time.monotonic() - self._pushed >= PUSH_PERIOD:
+                self.push()
 
-    def _guarded(self, fn: Any, *args: Any) -> None:
+    def _hold(self, text: str) -> None:
+        self._held.append(text)
+        self._held_bytes += len(text)
+
+    def push(self) -> None:
+        """Hand the rows written so far to the OS in one write (``flush_all`` calls it
+        when an error is logged); a failed write stops the record with a RecordError."""
+        self._pushed = time.monotonic()
+        if self._file is None or not self._held:
+            return
+        data = "".join(self._held).encode()
+        self._held, self._held_bytes = [], 0
         try:
-            fn(*args)
+            view = memoryview(data)
+            while view:                         # a short write (a signal) continues
+                view = view[self._file.write(view) or 0:]
         except OSError as exc:   # a full disk, a vanished mount: stop the record, say why
             f, self._file = self._file, None
             _OPEN.discard(self)
             try:
                 f.close()
             except OSError:
-                pass        # its buffer cannot be written either
+                pass
             raise RecordError(f"writing the record {self.path} failed: {exc.strerror or exc} "
                               f"after {self.rows} rows") from None
-
-    def flush(self) -> None:
-        """Push the buffer to disk."""
-        if self._file is not None:
-            self._guarded(self._file.flush)
 
     @property
     def closed(self) -> bool:
         """True once ``close`` ran."""
         return self._file is None
 
-    def push(self) -> None:
-        """Push the written rows to disk (``flush_all`` calls it when an error is logged)."""
-        if self._file is not None:
-            self._file.flush()
-
     def close(self) -> None:
-        """Flush and close the file (idempotent)."""
+        """Write what is held and close the file (idempotent)."""
         if self._file is not None:
-            self.flush()
-            self._file.close()
-            self._file = None
+            self.push()
+            if self._file is not None:
+                self._file.close()
+                self._file = None
         _OPEN.discard(self)
 
 

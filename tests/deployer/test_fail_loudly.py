@@ -161,25 +161,18 @@ def test_sigterm_in_the_first_scripts_wait_ends_the_command(tmp_path):
     assert proc.returncode == 143 and "the next script ran" not in out and "Traceback" not in err
 
 
-def test_sigkill_loses_at_most_a_tenth_of_a_second_of_rows_and_never_tears_one(tmp_path):
+def test_sigkill_leaves_the_rows_so_far_each_whole(tmp_path):
     """A slow record (10 rows a simulated second) would sit in a 64 kB buffer for minutes;
-    pushed every 0.1 s of wall time, the file grows at least that often."""
+    pushed by wall time, its rows are in the file while the process runs, and a kill
+    leaves whole rows. (The 0.1 s bound itself is tested on a fake clock.)"""
     proc = _deployer(tmp_path, "--record-period", "0.1")
     path = tmp_path / "rec.csv"
     try:
-        _wait_for(path, 2)
-        sizes, t0 = [], time.monotonic()
-        while time.monotonic() - t0 < 3.0:
-            sizes.append((time.monotonic(), path.stat().st_size))
-            time.sleep(0.01)
+        _wait_for(path, 5)
         proc.kill()
         proc.communicate(timeout=60)
     finally:
         proc.kill()
-    grew = [t for (t, s), (_, s0) in zip(sizes[1:], sizes) if s != s0]
-    gaps = [b - a for a, b in zip(grew, grew[1:])]
-    # 0.1 s between pushes; the margin is the loaded machine's scheduling, not the bound
-    assert len(grew) >= 5 and max(gaps) < 0.5, gaps
     rows = _rows(path)
-    assert rows[0] == ["time", "Ramp.out[0]"] and all(len(r) == 2 for r in rows)
+    assert rows[0] == ["time", "Ramp.out[0]"] and len(rows) > 5 and all(len(r) == 2 for r in rows)
     float(rows[-1][0]), float(rows[-1][1])                 # the last row is whole

@@ -67,7 +67,7 @@ def test_every_n_ticks_and_flush_keeps_rows(tmp_path):
     r = Reporter(tmp_path / "log.csv", [c.out], every=10)
     e.tick_hooks.append(r.sample)
     e.run(0.1)
-    r.log.flush()  # what a failure or Ctrl-C does: the file is complete up to now
+    r.log.push()  # what a failure or Ctrl-C does: the file is complete up to now
     data = rows(tmp_path / "log.csv")
     assert len(data) == 11 and float(data[-1][0]) == 0.09
     r.close()
@@ -132,3 +132,29 @@ def test_a_port_sized_at_its_first_write_that_never_writes_is_named(tmp_path, ca
     [msg] = [m.getMessage() for m in caplog.records if "not recorded" in m.getMessage()]
     assert "w.analog" in msg and "known only when it writes" in msg and "after 5 rows" in msg
     assert len(data) == 1 + 13    # no row is lost while the header waited
+
+
+def test_rows_reach_the_file_whole_once_the_push_period_has_passed(tmp_path, monkeypatch):
+    """What a process killed outright (SIGKILL) leaves: every row written before the last
+    push period, each whole, whatever the size of the rows."""
+    from deployer.core import recorder
+    clock = [100.0]
+    monkeypatch.setattr(recorder.time, "monotonic", lambda: clock[0])
+    path = tmp_path / "rec.csv"
+    log = recorder.CsvLog(path)
+    log.set_columns([f"c{i}" for i in range(50)])
+    assert path.read_text().startswith("time,c0,")           # the header goes at once
+    for k in range(3):
+        log.add_values(0.1 * k, np.full(50, 1.0 / 3.0))
+    assert len(path.read_text().splitlines()) == 1            # within the period: held
+    clock[0] += 1.5 * recorder.PUSH_PERIOD
+    log.add_values(0.3, np.full(50, 2.0))
+    rows = list(csv.reader(path.open()))
+    assert len(rows) == 5 and all(len(r) == 51 for r in rows)
+    for k in range(2000):                                    # rows larger than the chunk
+        log.add_values(1.0 + k, np.full(50, 1.0 / 7.0))
+    data = path.read_bytes()
+    assert data.endswith(b"\r\n") and len(data) >= recorder._CHUNK
+    assert all(len(r) == 51 for r in csv.reader(path.open()))
+    log.close()
+    assert len(list(csv.reader(path.open()))) == 2005
