@@ -236,6 +236,12 @@ class Reporter:
             log.warning("not recorded in %s: %s: the size of each is known only when it writes, "
                         "and none had written after %d rows", getattr(self.log, "path", "the record"),
                         ", ".join(missing), len(self._held))
+        empty = [p.full_name for p, c in zip(self.ports, self._columns) if c == []]
+        if empty:
+            self.not_recorded += empty
+            log.warning("not recorded in %s: %s: a vector of 0 elements (its declared size, or "
+                        "the size of its first write) has no columns", getattr(self.log, "path",
+                        "the record"), ", ".join(empty))
         self.log.set_columns([c for cols in self._columns if cols for c in cols])
         self._fixed = True
         held, self._held = self._held, []

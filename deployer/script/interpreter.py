@@ -72,8 +72,9 @@ class Interpreter(Evaluator):
     #: A while/for loop running more iterations than this is stopped with an error.
     max_iterations = 1_000_000
     #: Statements and loop iterations one script run may take in all (nested loops
-    #: multiply: three of 1 000 would be 10^9 steps); beyond it the script stops.
-    max_steps = 10_000_000
+    #: multiply: three of 1 000 would be 10^9 steps); beyond it the script stops. One
+    #: capped loop takes about 2M steps; 3M end an endless script within seconds.
+    max_steps = 3_000_000
     #: How deep runScript may nest (a script that runs itself stops here).
     max_include_depth = 16
 

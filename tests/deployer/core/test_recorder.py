@@ -158,3 +158,17 @@ def test_rows_reach_the_file_whole_once_the_push_period_has_passed(tmp_path, mon
     assert all(len(r) == 51 for r in csv.reader(path.open()))
     log.close()
     assert len(list(csv.reader(path.open()))) == 2005
+
+
+def test_a_port_of_zero_elements_is_named_as_not_recorded(tmp_path, caplog):
+    e = Engine()
+    c = e.add(Counter("c")); e.set_activity(c, Activity(0.001)); c.configure(); c.start()
+    empty = c.add_output("none", "doubles", size=0)
+    r = Reporter(tmp_path / "log.csv", [c.out, empty])
+    e.tick_hooks.append(r.sample)
+    with caplog.at_level("WARNING", logger="deployer"):
+        e.run(0.005)
+    r.close()
+    assert r.not_recorded == ["c.none"]
+    assert any("c.none: a vector of 0 elements" in m.getMessage() for m in caplog.records)
+    assert rows(tmp_path / "log.csv")[0] == ["time", "c.out[0]", "c.out[1]"]
