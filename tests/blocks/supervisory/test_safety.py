@@ -5,6 +5,7 @@ import math
 import numpy as np
 import pytest
 from hypothesis import event, given, settings, strategies as st
+from arrival_model import ArrivalModel
 from budget import examples
 
 from blocks.supervisory.safety import Safety
@@ -276,7 +277,7 @@ def test_it_closes_the_enable_loop_back_to_the_controller_without_an_algebraic_l
 
 
 # -- the rules against an independent model, on random streams ------------------------------
-class Model:
+class Model(ArrivalModel):
     """The documented rules, written out again."""
 
     def __init__(self, extras):
@@ -289,22 +290,7 @@ class Model:
         self.counts = [0, 0]
         self.since = [None, None]
         self.armed = set()
-        # per input: last arrival, whether its first interval was skipped, the recent
-        # intervals, and its period once three agree within a factor 1.5 (None before)
-        self.last, self.skipped, self.recent, self.period = {}, set(), {}, {}
-
-    def arrive(self, name, t):
-        if name in self.last:
-            dt = t - self.last[name]
-            if name not in self.skipped:
-                self.skipped.add(name)
-            elif dt > 0 and name in self.period:
-                self.period[name] = min(self.period[name], dt)
-            elif dt > 0:
-                r = self.recent[name] = [*self.recent.get(name, []), dt][-3:]
-                if len(r) == 3 and max(r) <= 1.5 * min(r):
-                    self.period[name] = min(r)
-        self.last[name] = t
+        self.reset_arrivals()
 
     def step(self, t, e, u, extra):
         for name, v in (("extra", extra.get("extra")), ("jointErrors", e), ("controlEffort", u)):
@@ -340,7 +326,7 @@ class Model:
                     else:
                         self.since[i] = None
         if not self.tripped:   # stale: silent for more than 10 of its periods
-            self.tripped = any(t - self.last[n] > 10 * p + 1e-9 for n, p in self.period.items())
+            self.tripped = self.stale(t, 10)
         ready = "jointErrors" in self.period and "controlEffort" in self.period \
             and self.armed == set(self.extras)
         return ready and not self.tripped, self.tripped

@@ -147,10 +147,11 @@ def test_a_cut_trips_the_configured_safety_in_the_same_tick():
 # -- the rules against an independent model, on random streams ------------------------------
 from hypothesis import given, settings, strategies as st  # noqa: E402
 
+from arrival_model import ArrivalModel  # noqa: E402
 from budget import examples  # noqa: E402
 
 
-class Model:
+class Model(ArrivalModel):
     """The interlock's documented rules, written out again."""
 
     def __init__(self):
@@ -158,20 +159,7 @@ class Model:
 
     def start(self):
         self.tripped, self.armed, self.in_since = False, False, None
-        self.last, self.skipped, self.recent, self.period = {}, set(), {}, {}
-
-    def arrive(self, name, t):
-        if name in self.last:
-            dt = t - self.last[name]
-            if name not in self.skipped:
-                self.skipped.add(name)        # the first interval after a start: not counted
-            elif dt > 0 and name in self.period:
-                self.period[name] = min(self.period[name], dt)
-            elif dt > 0:
-                r = self.recent[name] = [*self.recent.get(name, []), dt][-3:]
-                if len(r) == 3 and max(r) <= 1.5 * min(r):
-                    self.period[name] = min(r)
-        self.last[name] = t
+        self.reset_arrivals()
 
     def step(self, t, e, check):
         ran = e is not None or check is not None
@@ -188,7 +176,7 @@ class Model:
                 and t - self.in_since > 10 * self.period["in"] + 1e-9:
             self.tripped = True                # a check that never said true
         if not self.tripped:
-            self.tripped = any(t - self.last[n] > 10 * p + 1e-9 for n, p in self.period.items())
+            self.tripped = self.stale(t, 10)
         return self.tripped
 
 
