@@ -258,13 +258,19 @@ def test_interactive_realtime_opens_the_console_live_even_with_a_waiting_script(
     import io
     import time as time_
 
+    sessions = []
+
     class Slow(io.StringIO):
         def readline(self, *a):
-            time_.sleep(0.3)
+            # the next line once the deployment has advanced on the wall clock (a loaded
+            # machine may take a while to start it; a console that blocked it never would)
+            t0 = time_.monotonic()
+            while sessions[0].engine.now() <= 0.0 and time_.monotonic() - t0 < 30.0:
+                time_.sleep(0.01)
             return super().readline(*a)
     path = script(tmp_path, CHAIN + 'waitForInterrupt()\nprint.ln("after the wait: ", Ramp.out.last()[0] > 0.0)\n')
     monkeypatch.setattr("sys.stdin", Slow("time\nquit\n"))
-    assert main([path, "-i", "--realtime", "-l", "Error"]) == 0
+    assert main([path, "-i", "--realtime", "-l", "Error"], setup=sessions.append) == 0
     out = capsys.readouterr().out
     assert "the deployment runs meanwhile" in out
     shown = [float(line.split()[0]) for line in out.splitlines() if line.endswith(" s") and line[0].isdigit()]
