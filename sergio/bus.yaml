@@ -19,6 +19,12 @@ process_data:
   # [cycles] burst length, uniform in [min, max]. Thesis 3.6.3: four consecutive missed
   # packets at 9 s.
   frame_loss_burst: [1, 4]
+  # [s] no frame for longer than this and the boards switch their outputs off (drives 0,
+  # enables and digital outputs false: brakes engage) until a frame arrives. Chosen:
+  # the EtherCAT slave controller's process-data watchdog at its reset value (ET1100:
+  # 1000 x 100 us); neither the thesis nor the interfaces say the boards change it.
+  # 0 turns it off (the boards keep their last commands however long the loss).
+  watchdog: 0.1
 
 emergency:
   # An emergency line pressed cuts the amplifier power and the brakes engage. Chosen:

@@ -10,7 +10,9 @@ One cycle (``SimBus.cycle``), as the SOEM master component runs it each period:
    to its output ports, then reads its input ports (latest values) into a record; if
    lost, no port is written or read and the boards keep the previous record;
 5. the record of ``delay_commands`` cycles ago reaches the boards: they drive the
-   plants (torques, brakes);
+   plants (torques, brakes); once no frame has arrived for longer than
+   ``process_data.watchdog`` seconds, the boards' watchdog switches their outputs off
+   (drives 0, enables and digital outputs false) until a frame arrives;
 6. the plants integrate one period; the boards advance their own state.
 
 So a command read in cycle k acts on the plant in cycle k + delay_commands, and its
@@ -80,6 +82,9 @@ class SimBus:
         self.faults = FaultSchedule()
         self.frames_lost = 0
         self.last_lost = False
+        self._silent = 0.0      # seconds since the last frame arrived (the boards' watchdog)
+        self.watchdog_tripped = False
+        self._safe_record = initial
         self._burst_left = 0
         self.last_actuation: Actuation | None = None
 
@@ -156,8 +161,21 @@ class SimBus:
         self.last_lost = lost
         if lost:
             self.frames_lost += 1
+            self._silent += dt
             record = self._last_record
+            if self.spec.watchdog > 0.0 and self._silent > self.spec.watchdog + 1e-12:
+                record = self._safe_record
+                if not self.watchdog_tripped:
+                    self.watchdog_tripped = True
+                    log.warning("simulated bus: t=%.3f s: no process data for %.0f ms: the boards' "
+                                "watchdog switched their outputs off (drives 0, enables false) "
+                                "until a frame arrives", t, self._silent * 1e3)
         else:
+            if self.watchdog_tripped:
+                self.watchdog_tripped = False
+                log.warning("simulated bus: t=%.3f s: process data again after %.0f ms: the boards "
+                            "take the commands that arrive", t, self._silent * 1e3)
+            self._silent = 0.0
             for s, snap in zip(self.slaves, self.history[0]):
                 s.write(snap, fs)
             record = tuple(s.read() for s in self.slaves)

@@ -144,6 +144,7 @@ class BusSpec:
     frame_loss_probability: float
     burst_min: int
     burst_max: int
+    watchdog: float
     emergency_cuts_power: bool
     emergency_lines: tuple[str, ...]
     fault_magnitudes: dict
@@ -276,6 +277,7 @@ def parse_bus_spec(raw: Any, path: str = "<dict>", base_dir: Path | None = None)
             or not all(isinstance(b, int) and not isinstance(b, bool) for b in burst)
             or burst[0] < 1 or burst[1] < burst[0]):
         raise r.fail("process_data.frame_loss_burst", f"expected [min, max] cycles with 1 <= min <= max, got {burst!r}")
+    watchdog = r.number(pd, "watchdog", "process_data", 0.0, minimum=0.0)
 
     em = r.mapping(top.get("emergency"), "emergency")
     cuts = em.get("cuts_power", True)
@@ -321,7 +323,7 @@ def parse_bus_spec(raw: Any, path: str = "<dict>", base_dir: Path | None = None)
         magnitudes[str(kind)] = r.number({"v": v}, "v", f"fault_magnitudes.{kind}")
 
     return BusSpec(path, plants, targets, tuple(slaves), delay_sensors, delay_commands, prob,
-                   burst[0], burst[1], cuts, tuple(lines), magnitudes)
+                   burst[0], burst[1], watchdog, cuts, tuple(lines), magnitudes)
 
 
 def _parse_es030(r: _Reader, name: str, ss: dict, key: str, targets: dict,

@@ -40,3 +40,17 @@ def test_any_schedule_of_short_bursts_does_not_trip(base_sets, bursts):
     rec = run(base_sets, bursts, end)
     assert rec.trips == [], (bursts, rec.trips)
     assert rec.bus.lost.sum() == round(sum(f.duration for f in bursts) / 0.001)
+
+
+def test_a_long_loss_is_ended_by_the_boards_watchdog_after_a_tenth_of_a_second(base_sets):
+    """The Safety sees the loss (its bus-fed inputs go stale) but its enable cannot reach
+    the boards while no frame does; the boards' own watchdog (sergio/bus.yaml) ends it."""
+    sc = Scenario(BASE_OPS, sets=base_sets)
+    sc.inject("frame_loss", "bus", 0.3, 0.3)
+    rec = sc.run(0.7)
+    on, currents = rec.bus.enable["Slave_1001"], np.abs(rec.bus.currents["Slave_1001"]).max(axis=1)
+    k0, k_dog = rec.index(0.3), rec.index(0.4)
+    trip = next(tr for tr in rec.trips if tr.safety == "Safety")
+    assert 0.3 < trip.t <= 0.32                                        # ten periods of silence
+    assert np.all(on[k0:k_dog]) and np.all(currents[k0:k_dog] > 0)   # the last commands, held
+    assert not np.any(on[k_dog + 1:]) and np.all(currents[k_dog + 1:] == 0.0)   # then off, latched

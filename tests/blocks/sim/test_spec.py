@@ -38,6 +38,7 @@ def test_sergio_bus_matches_the_contract():
     assert spec.emergency_lines == ("ebutton1", "ebutton2", "ebutton3", "ebutton4")
     assert spec.slaves[3].brakes == ((0, "legs"), (1, "trunk"))
     assert (spec.burst_min, spec.burst_max) == (1, 4)
+    assert spec.watchdog == 0.1
     assert spec.plants["base"].params == str(SERGIO_BUS.parent / "params" / "base.yaml")
 
 
@@ -62,6 +63,7 @@ def _error(d):
     (lambda d: d["targets"]["wheel1"].update(plant="arm"), ["targets.wheel1.plant", "'arm'"]),
     (lambda d: d["process_data"].update(frame_loss_probability=2.0), ["frame_loss_probability", "at most 1"]),
     (lambda d: d["process_data"].update(frame_loss_burst=[3, 1]), ["frame_loss_burst", "[3, 1]"]),
+    (lambda d: d["process_data"].update(watchdog=-0.1), ["process_data.watchdog", "-0.1"]),
     (lambda d: d["slaves"]["Slave_1001"]["drives"][0].update(channel=2), ["drives[0].channel", "0..1"]),
     (lambda d: d["slaves"]["Slave_1001"]["drives"][0].update(output="pwm"), ["drives[0].output", "'pwm'"]),
     (lambda d: d["slaves"]["Slave_1001"].update(encoders=["wheel1"] * 4), ["Slave_1001.encoders", "at most 3"]),
