@@ -8,11 +8,25 @@
 * ``identify``: a two-mass drive-train fit (where the compliance is);
 * ``lti``: sampled responses of linear models (to compare with measurements);
 * ``plots`` (matplotlib, optional) and ``report`` (text tables); ``cli``: ``analyze``.
-"""
-from .errors import AnalysisError
-from .frf import FRF, Spectral, three_point
-from .loops import Margins, MimoCheck, mimo_check, siso_margins
-from .rga import rga, rga_number, transform
 
-__all__ = ["AnalysisError", "FRF", "Spectral", "three_point", "Margins", "MimoCheck", "mimo_check",
-           "siso_margins", "rga", "rga_number", "transform"]
+Shared with ``diagnose`` (validate/): ``traces`` (the one CSV reader), ``errors`` (the one
+bad-input error), ``command`` (exit status and JSON output of both commands) and
+``plots.pyplot``/``plots.save``. The names below are imported when first used, so that
+those shared modules do not pull in the FRF machinery (python-control).
+"""
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+_EXPORTS = {"AnalysisError": "errors", "InputError": "errors", "FRF": "frf", "Spectral": "frf",
+            "three_point": "frf", "Margins": "loops", "MimoCheck": "loops", "mimo_check": "loops",
+            "siso_margins": "loops", "rga": "rga", "rga_number": "rga", "transform": "rga"}
+
+__all__ = list(_EXPORTS)
+
+
+def __getattr__(name: str) -> Any:
+    if name in _EXPORTS:
+        return getattr(importlib.import_module(f".{_EXPORTS[name]}", __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

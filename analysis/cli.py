@@ -15,7 +15,6 @@ Bad input (files, columns, scripts, sizes) ends with a one-line message and stat
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from pathlib import Path
@@ -25,6 +24,7 @@ import numpy as np
 
 from deployer.batch import BatchOptions
 
+from .command import run_guarded, write_json
 from .errors import AnalysisError
 
 EPILOG = """examples (SERGIO's base, docs/analysis.md):
@@ -250,20 +250,7 @@ def cmd_frf(args: argparse.Namespace) -> int:
 
 
 def _write_json(path: str, data: dict[str, Any]) -> None:
-    def clean(v: Any) -> Any:
-        if isinstance(v, float) and not math.isfinite(v):
-            return None
-        if isinstance(v, dict):
-            return {k: clean(x) for k, x in v.items()}
-        if isinstance(v, (list, tuple)):
-            return [clean(x) for x in v]
-        if isinstance(v, np.generic):
-            return clean(v.item())
-        return v
-    try:
-        Path(path).write_text(json.dumps(clean(data)), encoding="utf-8")
-    except OSError as exc:
-        raise AnalysisError(f"{path}: cannot write: {exc.strerror or exc}") from None
+    write_json(path, data)
 
 
 # -- transformations from a script --------------------------------------------------------------
@@ -442,22 +429,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     """Entry point of ``analyze``; returns the exit status (2 for bad input)."""
     parser = build_parser()
     args = parser.parse_args(argv)
-    try:
-        return COMMANDS[args.command](args)
-    except AnalysisError as exc:
-        if args.debug:
-            raise
-        print(f"analyze {args.command}: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return 130
-    except Exception as exc:  # a bug, not bad input: still no traceback unless asked
-        if args.debug:
-            raise
-        print(f"analyze {args.command}: internal error: {type(exc).__name__}: {exc} "
-              "(run with --debug for the traceback)", file=sys.stderr)
-        return 1
+    return run_guarded(lambda: COMMANDS[args.command](args), f"analyze {args.command}", args.debug)
 
 
 if __name__ == "__main__":

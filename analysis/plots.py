@@ -8,14 +8,16 @@ from typing import Sequence
 
 import numpy as np
 
-from .errors import AnalysisError
+from .errors import InputError
 
 
-def _plt():
+def pyplot():
+    """matplotlib.pyplot on the Agg backend (no display on CI or over ssh); matplotlib is
+    optional, so its absence is an InputError saying how to install it."""
     try:
         import matplotlib
     except ImportError:
-        raise AnalysisError("plots need matplotlib, which is not installed: "
+        raise InputError("plots need matplotlib, which is not installed: "
                             "pip install 'sergio-deployer[plot]' (or pip install matplotlib)") from None
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -63,11 +65,12 @@ def _db_limits(ax, curves: Sequence[np.ndarray]) -> None:
         ax.set_ylim(bottom - 5.0, top + 5.0)
 
 
-def _save(fig, path: str | Path) -> str:
+def save(fig, path: str | Path, dpi: int = 120) -> str:
+    """Write ``fig`` as ``path`` and close it; an unwritable path is an InputError."""
     try:
-        fig.savefig(path, dpi=120)
+        fig.savefig(path, dpi=dpi)
     except OSError as exc:
-        raise AnalysisError(f"{path}: cannot write the figure: {exc.strerror or exc}") from None
+        raise InputError(f"{path}: cannot write the figure: {exc.strerror or exc}") from None
     finally:
         import matplotlib.pyplot as plt
         plt.close(fig)
@@ -92,7 +95,7 @@ def bode(f: np.ndarray, curves: Sequence[tuple[str, np.ndarray]], path: str | Pa
          models: Sequence[tuple[str, np.ndarray]] = ()) -> str:
     """Magnitude [dB], phase [deg] and (if given) coherence over frequency [Hz]; the phase
     axis is scaled to where every coherence exceeds 0.5."""
-    plt = _plt()
+    plt = pyplot()
     rows = 3 if coherence else 2
     fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(8, 2.6 * rows + 0.6),
                              gridspec_kw={"height_ratios": [2, 1.4, 1][:rows]})
@@ -122,13 +125,13 @@ def bode(f: np.ndarray, curves: Sequence[tuple[str, np.ndarray]], path: str | Pa
     axes[-1].set_xlabel("frequency [Hz]")
     axes[0].set_title(_title(title))
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def magnitude_matrix(f: np.ndarray, p: np.ndarray, path: str | Path, title: str,
                      unit: str = "", in_names: Sequence[str] = (), out_names: Sequence[str] = ()) -> str:
     """Every element's magnitude [dB], one panel per element (thesis figure A.1)."""
-    plt = _plt()
+    plt = pyplot()
     n, m = p.shape[:2]
     fig, axes = plt.subplots(n, m, sharex=True, sharey=True, figsize=(2.6 * m + 1, 2.0 * n + 1),
                              squeeze=False)
@@ -147,13 +150,13 @@ def magnitude_matrix(f: np.ndarray, p: np.ndarray, path: str | Path, title: str,
     _db_limits(axes[0, 0], [_db(p[i, j]) for i in range(n) for j in range(m)])
     fig.suptitle(_title(f"{title}{(' [dB re 1 ' + unit + ']') if unit else ''}", 90))
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def nyquist(loops: Sequence[tuple[str, np.ndarray]], path: str | Path, title: str,
             modulus_db: float = 6.0) -> str:
     """Nyquist curves of the open loops near -1, with the circle |S| = ``modulus_db``."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(6.4, 6.0))
     radius = 10 ** (-modulus_db / 20)
     t = np.linspace(0, 2 * np.pi, 361)
@@ -173,13 +176,13 @@ def nyquist(loops: Sequence[tuple[str, np.ndarray]], path: str | Path, title: st
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="lower right")
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def rga_numbers(f: np.ndarray, curves: Sequence[tuple[str, np.ndarray]], path: str | Path,
                 title: str, coherence: np.ndarray | None = None) -> str:
     """RGA number over frequency, one curve per space (thesis figure 2.9)."""
-    plt = _plt()
+    plt = pyplot()
     rows = 2 if coherence is not None and np.isfinite(coherence).any() else 1
     fig, axes = plt.subplots(rows, 1, sharex=True, figsize=(8, 3.4 + 1.6 * (rows - 1)), squeeze=False,
                              gridspec_kw={"height_ratios": [2.2, 1][:rows]})
@@ -198,14 +201,14 @@ def rga_numbers(f: np.ndarray, curves: Sequence[tuple[str, np.ndarray]], path: s
         _freq_axis(axes[1, 0], f)
     axes[-1, 0].set_xlabel("frequency [Hz]")
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)
 
 
 def mimo_criterion(f: np.ndarray, sigma_t: np.ndarray, mu: np.ndarray, path: str | Path,
                    title: str) -> str:
     """sigma_max(T~) against 1/mu(E_T) in dB (thesis figure 2.13): stable where the first
     stays below the second at every frequency."""
-    plt = _plt()
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(8, 4))
     ax.plot(f, _db(sigma_t), lw=1.2, label=r"$\bar\sigma(\tilde T)$")
     with np.errstate(divide="ignore"):
@@ -217,4 +220,4 @@ def mimo_criterion(f: np.ndarray, sigma_t: np.ndarray, mu: np.ndarray, path: str
     ax.legend(fontsize=9)
     _freq_axis(ax, f)
     fig.tight_layout()
-    return _save(fig, path)
+    return save(fig, path)

@@ -1,5 +1,12 @@
-"""Traces: CSV files with a header (``time`` plus named columns), as ``Signal::Tracing``
-and the deployer's ``--record`` write them.
+"""Traces: CSV files with a header row (``time`` plus named columns), as ``Signal::Tracing``
+and the deployer's ``--record`` write them, and any log with a header row and numbers.
+
+``read_table`` is the one CSV reader of ``analyze`` and ``diagnose``: the header row
+decides the delimiter (``,``, ``;`` or a tab), blank lines are skipped, ``nan`` and empty
+cells are NaN (the caller decides what a missing value means), anything else that is
+not a number is an error naming its line and column. The numbers are parsed by numpy
+(``loadtxt``); only a file it refuses is read again line by line, to say where it is
+malformed or to keep its empty cells (benchmarks/csv_reader.py measures both).
 
 A column is named after the output port that fed it, element index in brackets
 (``Controller.jointErrors[0]``). Selections name columns exactly, or name a port
@@ -8,21 +15,26 @@ without an index to take all its elements in order (``Controller.jointErrors``).
 from __future__ import annotations
 
 import csv
+import io
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 
-from .errors import AnalysisError
+from .errors import InputError
+
+DELIMITERS = (",", ";", "\t")
 
 
 @dataclass
 class Trace:
-    """One CSV file: its column names and a (samples x columns) float array."""
+    """One CSV file: its column names, a (samples x columns) float array and, per row,
+    the line of the file it came from (for messages)."""
     path: str
     columns: list[str]
     data: np.ndarray
+    lines: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
 
     def column(self, name: str) -> np.ndarray:
         """The samples of column ``name``."""
@@ -32,35 +44,101 @@ class Trace:
         """Whether the trace has a ``time`` column."""
         return "time" in self.columns
 
+    def line(self, row: int) -> int:
+        """The file line of data row ``row`` (0-based)."""
+        return int(self.lines[row]) if self.lines.size else row + 2
 
-def read_trace(path: str | Path) -> Trace:
-    """Read a CSV trace; raise AnalysisError with the file name on anything malformed."""
+
+def delimiter(header: str) -> str:
+    """The delimiter a header row uses: the most frequent of ``,``, ``;`` and tab."""
+    # Logs come from many tools (EPOS exports use ';'); the header row decides.
+    return max(DELIMITERS, key=header.count)
+
+
+def read_table(path: str | Path) -> Trace:
+    """Read a CSV file with a header row of names; raise InputError naming the file and,
+    for malformed data, the line."""
     p = Path(path)
     try:
-        with open(p, newline="", encoding="utf-8") as f:
-            rows = list(csv.reader(f))
+        text = p.read_text(encoding="utf-8-sig")
     except OSError as exc:
-        raise AnalysisError(f"{p}: cannot read the trace: {exc.strerror or exc}") from None
+        raise InputError(f"{p}: cannot read the file: {exc.strerror or exc}") from None
     except UnicodeDecodeError:
-        raise AnalysisError(f"{p}: not a text (CSV) file") from None
-    if not rows:
-        raise AnalysisError(f"{p}: the trace is empty (expected a header line and samples)")
-    header = [h.strip() for h in rows[0]]
-    if any(_is_number(h) for h in header):
-        raise AnalysisError(f"{p}: the first line must be a header of column names, got {rows[0][:4]}...")
-    body = [r for r in rows[1:] if r]
-    if not body:
-        raise AnalysisError(f"{p}: the trace has a header but no samples")
-    data = np.empty((len(body), len(header)))
-    for i, r in enumerate(body):
-        if len(r) != len(header):
-            raise AnalysisError(f"{p}: line {i + 2} has {len(r)} values, the header has {len(header)}")
-        try:
-            data[i] = [float(v) for v in r]
-        except ValueError:
-            bad = next(v for v in r if not _is_number(v))
-            raise AnalysisError(f"{p}: line {i + 2}: {bad!r} is not a number") from None
-    return Trace(str(p), header, data)
+        raise InputError(f"{p}: cannot read: not a text (CSV) file") from None
+    first = 0
+    while first < len(text) and text[first] in "\r\n \t":
+        first += 1          # leading blank lines
+    end = text.find("\n", first)
+    header_line = text[first:] if end < 0 else text[first:end]
+    if not header_line.strip():
+        raise InputError(f"{p}: empty file or no header row")
+    delim = delimiter(header_line)
+    header = [h.strip() for h in next(csv.reader([header_line], delimiter=delim))]
+    if any(_is_number(h) for h in header if h):
+        raise InputError(f"{p}: the first line must be a header of column names, got "
+                         f"{header[:4]}...")
+    header_no = text.count("\n", 0, first) + 1
+    body = "" if end < 0 else text[end + 1:]
+    if "\r" in body:
+        body = body.replace("\r\n", "\n")      # files written on Windows
+    data = _fast(body, delim, len(header))
+    if data is not None:
+        return Trace(str(p), header, data, np.arange(data.shape[0]) + header_no + 1)
+    data, lines = _careful(p, body, delim, header, header_no)
+    return Trace(str(p), header, data, lines)
+
+
+def _fast(body: str, delim: str, width: int) -> np.ndarray | None:
+    """numpy's parser; None when it refuses (a bad cell, an empty cell, a ragged row)
+    or would skip lines the line numbers must count."""
+    if not body.strip():
+        return np.empty((0, width))
+    if "\n\n" in body or "\r" in body:
+        return None         # blank lines: the careful path keeps the line numbers right
+    try:
+        data = np.loadtxt(io.StringIO(body), delimiter=delim, dtype=float, ndmin=2,
+                          comments=None)
+    except ValueError:
+        return None
+    return data if data.shape[1] == width else None
+
+
+def _careful(p: Path, body: str, delim: str, header: list[str], header_no: int
+             ) -> tuple[np.ndarray, np.ndarray]:
+    width = len(header)
+    rows: list[list[float]] = []
+    lines: list[int] = []
+    for offset, row in enumerate(csv.reader(body.splitlines(), delimiter=delim)):
+        line_no = header_no + 1 + offset
+        if not row or all(not cell.strip() for cell in row):
+            continue
+        while len(row) > width and not row[-1].strip():
+            row = row[:-1]      # trailing delimiters
+        if len(row) != width:
+            raise InputError(f"{p}: line {line_no} has {len(row)} values, the header has {width}")
+        values = []
+        for name, cell in zip(header, row):
+            cell = cell.strip()
+            if not cell:
+                values.append(math.nan)
+                continue
+            try:
+                values.append(float(cell))
+            except ValueError:
+                raise InputError(f"{p}: line {line_no}: column {name!r} is not a number: "
+                                 f"{cell!r}") from None
+        rows.append(values)
+        lines.append(line_no)
+    data = np.array(rows, dtype=float).reshape(len(rows), width)
+    return data, np.array(lines, dtype=int)
+
+
+def read_trace(path: str | Path) -> Trace:
+    """Read a CSV trace (``read_table``) that has samples."""
+    trace = read_table(path)
+    if not trace.columns or trace.data.shape[0] == 0:
+        raise InputError(f"{trace.path}: the trace has a header but no samples")
+    return trace
 
 
 def _is_number(text: str) -> bool:
@@ -82,7 +160,7 @@ def select(trace: Trace, spec: str | list[str], what: str) -> list[str]:
     items = spec if isinstance(spec, list) else [s.strip() for s in spec.split(",")]
     items = [s for s in items if s]
     if not items:
-        raise AnalysisError(f"{what}: no columns given")
+        raise InputError(f"{what}: no columns given")
     chosen: list[str] = []
     for item in items:
         if item in trace.columns:
@@ -90,7 +168,7 @@ def select(trace: Trace, spec: str | list[str], what: str) -> list[str]:
             continue
         elements = [c for c in trace.columns if "[" in c and _base(c) == item]
         if not elements:
-            raise AnalysisError(f"{what}: {trace.path} has no column {item!r}{_suggest(item, trace.columns)}")
+            raise InputError(f"{what}: {trace.path} has no column {item!r}{_suggest(item, trace.columns)}")
         chosen.extend(elements)
     return chosen
 
@@ -109,17 +187,17 @@ def sample_rate(trace: Trace, fs: float | None) -> float:
     then be uniformly spaced (within 1 %)."""
     if fs is not None:
         if not (math.isfinite(fs) and fs > 0):
-            raise AnalysisError(f"--fs must be a positive frequency in Hz, got {fs}")
+            raise InputError(f"--fs must be a positive frequency in Hz, got {fs}")
         return fs
     if not trace.has_time():
-        raise AnalysisError(f"{trace.path}: no 'time' column; give the sampling rate with --fs HZ")
+        raise InputError(f"{trace.path}: no 'time' column; give the sampling rate with --fs HZ")
     t = trace.column("time")
     dt = np.diff(t)
     if dt.size == 0:
-        raise AnalysisError(f"{trace.path}: a single sample, no sampling rate")
+        raise InputError(f"{trace.path}: a single sample, no sampling rate")
     step = float(np.median(dt))
     if not step > 0 or np.max(np.abs(dt - step)) > 0.01 * step:
-        raise AnalysisError(f"{trace.path}: the time column is not uniformly spaced (steps "
+        raise InputError(f"{trace.path}: the time column is not uniformly spaced (steps "
                             f"{dt.min():g} to {dt.max():g} s); give the sampling rate with --fs HZ")
     return 1.0 / step
 
@@ -133,9 +211,10 @@ def window(trace: Trace, fs: float, start: float = 0.0, end: float | None = None
     if end is not None:
         keep &= t < end - 0.5 / fs
     if not keep.any():
-        raise AnalysisError(f"{trace.path}: no samples between {start} s and {end} s "
+        raise InputError(f"{trace.path}: no samples between {start} s and {end} s "
                             f"(the trace covers {t[-1]:.3f} s)")
-    return Trace(trace.path, trace.columns, trace.data[keep])
+    return Trace(trace.path, trace.columns, trace.data[keep],
+                 trace.lines[keep] if trace.lines.size else trace.lines)
 
 
 def signals(trace: Trace, names: list[str]) -> np.ndarray:
@@ -146,10 +225,10 @@ def signals(trace: Trace, names: list[str]) -> np.ndarray:
     first = int(np.argmax(finite)) if finite.any() else x.shape[1]
     x = x[:, first:]
     if x.shape[1] == 0:
-        raise AnalysisError(f"{trace.path}: columns {', '.join(names)} hold no complete sample")
+        raise InputError(f"{trace.path}: columns {', '.join(names)} hold no complete sample")
     bad = ~np.isfinite(x)
     if bad.any():
         row, col = np.argwhere(bad.T)[0]
-        raise AnalysisError(f"{trace.path}: column {names[col]} has {int(bad.sum())} non-finite "
+        raise InputError(f"{trace.path}: column {names[col]} has {int(bad.sum())} non-finite "
                             f"value(s), the first at sample {first + row}")
     return x

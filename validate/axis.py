@@ -10,7 +10,7 @@ from validate.basis import predict
 from validate.causes import parameters, signature
 from validate.data import AxisData
 from validate.derivatives import States, estimate_states
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 from validate.fitting import residual
 from validate.model import EffortModel
 from validate.pruning import simplify
@@ -27,13 +27,13 @@ def check_excitation(states: States, name: str) -> None:
     pos, neg = int(np.sum(qd > eps)), int(np.sum(qd < -eps))
     moving = pos + neg
     if moving < MIN_MOVING_SHARE * qd.size:
-        raise DiagnoseError(
+        raise InputError(
             f"{name}: too little excitation: the axis moves in only {moving} of {qd.size} usable "
             f"samples; move it (in both directions) to tell the causes apart"
         )
     for count, direction in ((pos, "positive"), (neg, "negative")):
         if count < MIN_DIRECTION_SHARE * moving:
-            raise DiagnoseError(
+            raise InputError(
                 f"{name}: too little excitation: only {100.0 * count / moving:.1f} % of the moving "
                 f"samples have {direction} velocity; move the axis in both directions to tell "
                 f"friction, offset and gravity apart"
@@ -43,7 +43,7 @@ def check_excitation(states: States, name: str) -> None:
 def _check_position(model: EffortModel, states: States, name: str) -> None:
     uses_q = model.gravity_amplitude or model.ripple_amplitude or model.load_friction
     if uses_q and not states.has_position:
-        raise DiagnoseError(
+        raise InputError(
             f"{name}: the model has position-dependent terms (gravity, ripple or load friction) "
             f"but the data has no position column q"
         )

@@ -1,21 +1,39 @@
 """The `diagnose` command: compare measured effort with a model and name what is missing.
 
-Subcommands register themselves in SUBCOMMANDS; `axis` is the generic
-single-axis diagnosis, `torso` and `base` diagnose SERGIO's own logs
-(``deployer sergio/*.ops --record``) against the nominal SERGIO model.
+Its subcommands are *modes*. `axis`, the generic single-axis diagnosis, is this
+module's own; other modes (SERGIO's `torso` and `base`, in sergio/diagnose/)
+announce themselves as entry points of the group ``diagnose.modes``, each a
+``Mode``, so that this package names none of them. A mode from a checkout that
+is not installed can be given as ``DIAGNOSE_MODES=name=module:attribute,...``.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
-import math
+import importlib
 import os
 import sys
+from dataclasses import dataclass
+from importlib.metadata import entry_points
 from pathlib import Path
-from typing import Any, Callable
+from typing import Callable
 
-from validate.errors import DiagnoseError
+from analysis.command import run_guarded, write_json
+from analysis.errors import InputError
+
+GROUP = "diagnose.modes"
+ENVIRONMENT = "DIAGNOSE_MODES"
+
+
+@dataclass(frozen=True)
+class Mode:
+    """A `diagnose` subcommand: its help line, its arguments and what it runs (returning
+    the exit status). Keep the module that defines it light: `diagnose --help` loads
+    every mode, so heavy imports belong inside ``run``."""
+
+    help: str
+    add_arguments: Callable[[argparse.ArgumentParser], None]
+    run: Callable[[argparse.Namespace], int]
 
 
 def _add_axis(parser: argparse.ArgumentParser) -> None:
@@ -28,17 +46,6 @@ def _add_axis(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", metavar="REPORT.json", help="also write the report as JSON")
     parser.add_argument("--plot", metavar="REPORT.png",
                         help="plot effort and residuals (needs matplotlib)")
-
-
-def _finite(value: Any) -> Any:
-    # JSON has no inf or nan; a report must stay parseable by the tools reading it.
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, list):
-        return [_finite(v) for v in value]
-    return value
 
 
 def _run_axis(args: argparse.Namespace) -> int:
@@ -56,10 +63,7 @@ def _run_axis(args: argparse.Namespace) -> int:
     report, selection, states = diagnose_axis(data, model, other, keep)
     sys.stdout.write(format_report(report))
     if args.json:
-        try:
-            Path(args.json).write_text(json.dumps(_finite(report), indent=2) + "\n", encoding="utf-8")
-        except OSError as exc:
-            raise DiagnoseError(f"{args.json}: cannot write: {exc.strerror or exc}") from None
+        write_json(args.json, report, indent=2)
     if args.plot:
         from validate.plot import plot_diagnosis
         plot_diagnosis(args.plot, states, selection, f"diagnose axis {data.name}")
@@ -72,118 +76,59 @@ def _top_level_keys(path: str) -> frozenset[str]:
     return frozenset(data) if isinstance(data, dict) else frozenset()
 
 
-def _add_sergio(parser: argparse.ArgumentParser, part: str) -> None:
-    parser.add_argument("log", metavar="LOG.csv", help=f"a log of deployer sergio/{part}.ops --record")
-    parser.add_argument("--validate", metavar="OTHER.csv",
-                        help="validate on this log (default: held-out blocks of LOG)")
-    parser.add_argument("--columns", metavar="SIGNAL=PORT,...",
-                        help="ports of the logical signals (position, command) if the script "
-                             "names them differently")
-    parser.add_argument("--set", action="append", default=[], metavar="PARAM=VALUE",
-                        help=f"override a parameter of the nominal model (sergio/params/{part}.yaml "
-                             "dotted names); may repeat")
-    parser.add_argument("--json", metavar="REPORT.json", help="also write the report as JSON")
+AXIS = Mode("diagnose one actuated axis against an effort model", _add_axis, _run_axis)
 
 
-def _add_torso(parser: argparse.ArgumentParser) -> None:
-    _add_sergio(parser, "torso")
-    parser.add_argument("--model", choices=("design", "identified"), default="design",
-                        help="nominal torso model: the design estimate (thesis 3.4.1, default) "
-                             "or the identified one (3.4.3-3.4.5)")
-
-
-def _add_base(parser: argparse.ArgumentParser) -> None:
-    _add_sergio(parser, "base")
-
-
-def _overrides(items: list[str]) -> dict[str, str]:
-    out = {}
-    for item in items:
-        key, eq, value = item.partition("=")
-        if not eq or not key.strip():
-            raise DiagnoseError(f"--set {item!r}: expected PARAM=VALUE")
-        out[key.strip()] = value.strip()
-    return out
-
-
-def _write_json(path: str | None, report: dict[str, Any]) -> None:
-    if not path:
-        return
+def _load(spec: str, where: str) -> Mode:
+    module, _, attribute = spec.partition(":")
     try:
-        Path(path).write_text(json.dumps(_finite(report), indent=2) + "\n", encoding="utf-8")
-    except OSError as exc:
-        raise DiagnoseError(f"{path}: cannot write: {exc.strerror or exc}") from None
+        mode = getattr(importlib.import_module(module.strip()), attribute.strip())
+    except (ImportError, AttributeError, ValueError) as exc:
+        raise InputError(f"{where}: cannot load the mode {spec!r}: {exc}") from None
+    if not isinstance(mode, Mode):
+        raise InputError(f"{where}: {spec!r} is a {type(mode).__name__}, not a validate.cli.Mode")
+    return mode
 
 
-def _run_torso(args: argparse.Namespace) -> int:
-    from validate.sergio_log import actuators, read_log
-    from validate.sergio_report import format_sergio_report
-    from validate.sergio_torso import diagnose_torso, nominal_plant, read_torso
-
-    overrides = _overrides(args.set)
-    plant = nominal_plant(args.model, overrides)
-    chain = actuators(("legs", "trunk"))
-    torso = read_torso(read_log(args.log), chain, plant, args.columns)
-    other = read_torso(read_log(args.validate), chain, plant, args.columns) if args.validate else None
-    report = diagnose_torso(torso, plant, chain, other, overrides)
-    sys.stdout.write(format_sergio_report(report))
-    _write_json(args.json, report)
-    return 0
+def modes() -> dict[str, Mode]:
+    """Every mode: `axis`, the entry points of ``diagnose.modes``, then ``$DIAGNOSE_MODES``."""
+    found: dict[str, Mode] = {"axis": AXIS}
+    for ep in entry_points(group=GROUP):
+        if ep.name not in found:
+            found[ep.name] = _load(ep.value, f"entry point {ep.name} of {GROUP}")
+    for item in filter(None, (s.strip() for s in os.environ.get(ENVIRONMENT, "").split(","))):
+        name, eq, spec = item.partition("=")
+        if not eq:
+            raise InputError(f"{ENVIRONMENT}: expected NAME=MODULE:ATTRIBUTE, got {item!r}")
+        found.setdefault(name.strip(), _load(spec, ENVIRONMENT))
+    return found
 
 
-def _run_base(args: argparse.Namespace) -> int:
-    from validate.sergio_base import diagnose_base, nominal_base, read_base
-    from validate.sergio_log import actuators, read_log
-    from validate.sergio_report import format_sergio_report
-
-    plant = nominal_base(_overrides(args.set))
-    chain = actuators(("wheel1", "wheel2", "wheel3", "wheel4"))
-    base = read_base(read_log(args.log), chain, plant, args.columns)
-    other = read_base(read_log(args.validate), chain, plant, args.columns) if args.validate else None
-    report = diagnose_base(base, plant, chain, other)
-    sys.stdout.write(format_sergio_report(report))
-    _write_json(args.json, report)
-    return 0
-
-
-#: name -> (help, add arguments, run).
-SUBCOMMANDS: dict[str, tuple[str, Callable[[argparse.ArgumentParser], None],
-                             Callable[[argparse.Namespace], int]]] = {
-    "axis": ("diagnose one actuated axis against an effort model", _add_axis, _run_axis),
-    "torso": ("diagnose a SERGIO torso log against the nominal torso model", _add_torso, _run_torso),
-    "base": ("diagnose a SERGIO base log against the nominal base model", _add_base, _run_base),
-}
-
-
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser with one subparser per registered subcommand."""
+def build_parser(available: dict[str, Mode] | None = None) -> argparse.ArgumentParser:
+    """The argument parser with one subparser per mode."""
     parser = argparse.ArgumentParser(
         prog="diagnose", description="Find what a model misses by comparing it with measurements.")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
-    for name, (help_text, add, run) in SUBCOMMANDS.items():
-        child = sub.add_parser(name, help=help_text, description=help_text)
-        add(child)
-        child.set_defaults(run=run)
+    for name, mode in (modes() if available is None else available).items():
+        child = sub.add_parser(name, help=mode.help, description=mode.help)
+        mode.add_arguments(child)
+        child.set_defaults(run=mode.run)
     return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Run `diagnose`; return 0 on success, 2 on bad input (one line on stderr, no traceback)."""
-    args = build_parser().parse_args(argv)
     try:
-        return args.run(args)
-    except DiagnoseError as exc:
+        parser = build_parser()
+    except InputError as exc:
         print(f"diagnose: error: {exc}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
-    except Exception as exc:  # a bug, not bad input: still one line unless asked for more
-        if os.environ.get("DIAGNOSE_DEBUG"):
-            raise
-        print(f"diagnose: internal error: {type(exc).__name__}: {exc} "
-              f"(set DIAGNOSE_DEBUG=1 for a traceback)", file=sys.stderr)
-        return 1
+    args = parser.parse_args(argv)
+    return run_guarded(lambda: args.run(args), "diagnose", bool(os.environ.get("DIAGNOSE_DEBUG")),
+                       "set DIAGNOSE_DEBUG=1 for a traceback", bad_input="error: ")
 
 
 if __name__ == "__main__":
-    raise SystemExit(main())
+    # `python -m validate.cli`: run the imported module, whose Mode the modes' modules use
+    from validate.cli import main as _main
+    raise SystemExit(_main())

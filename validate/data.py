@@ -1,8 +1,8 @@
-"""Read an axis log (CSV with a header row) into arrays, mapping logical names to columns."""
+"""Read an axis log (CSV with a header row, analysis.traces.read_table) into arrays, mapping
+logical names to columns."""
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -10,7 +10,8 @@ from typing import Mapping
 
 import numpy as np
 
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
+from analysis.traces import read_table
 
 #: Logical signal names of an axis log and what they mean.
 LOGICAL_NAMES: dict[str, str] = {
@@ -43,83 +44,59 @@ def parse_columns(spec: str | None) -> dict[str, str]:
         key, sep, value = item.partition("=")
         key, value = key.strip(), value.strip()
         if not sep or not value:
-            raise DiagnoseError(f"--columns: expected NAME=HEADER, got {item.strip()!r}")
+            raise InputError(f"--columns: expected NAME=HEADER, got {item.strip()!r}")
         if key not in LOGICAL_NAMES:
             known = ", ".join(LOGICAL_NAMES)
-            raise DiagnoseError(f"--columns: unknown logical name {key!r} (known: {known})")
+            raise InputError(f"--columns: unknown logical name {key!r} (known: {known})")
         mapping[key] = value
     return mapping
 
 
-def _delimiter(header: str) -> str:
-    # Logs come from many tools (EPOS exports use ';'); the header row decides.
-    return max([",", ";", "\t"], key=header.count)
-
-
 def read_axis_csv(path: str | Path, columns: Mapping[str, str] | None = None) -> AxisData:
-    """Read and check an axis log; raise DiagnoseError with a one-line reason if unusable."""
+    """Read and check an axis log; raise InputError with a one-line reason if unusable."""
     path = Path(path)
     mapping = dict(columns) if columns else parse_columns(None)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DiagnoseError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
-    lines = text.splitlines()
-    if not lines or not lines[0].strip():
-        raise DiagnoseError(f"{path}: empty file or no header row")
-    rows = list(csv.reader(lines, delimiter=_delimiter(lines[0])))
-    header = [h.strip() for h in rows[0]]
+    table = read_table(path)
+    header = table.columns
     index: dict[str, int] = {}
     for key, name in mapping.items():
         if name in header:
             index[key] = header.index(name)
     for key in ("t", "u"):
         if key not in index:
-            raise DiagnoseError(
+            raise InputError(
                 f"{path}: no column {mapping[key]!r} for {key} ({LOGICAL_NAMES[key]}); "
                 f"columns are: {', '.join(header)}"
             )
     if "q" not in index and "qd" not in index:
-        raise DiagnoseError(
+        raise InputError(
             f"{path}: needs a position column {mapping['q']!r} (q) or a velocity column "
             f"{mapping['qd']!r} (qd); columns are: {', '.join(header)}"
         )
-    values: dict[str, list[float]] = {key: [] for key in index}
-    line_nos: list[int] = []
-    for line_no, row in enumerate(rows[1:], start=2):
-        if not row or all(not cell.strip() for cell in row):
-            continue
-        for key, col in index.items():
-            cell = row[col].strip() if col < len(row) else ""
-            try:
-                value = float(cell)
-            except ValueError:
-                value = math.nan
-            if not math.isfinite(value):
-                raise DiagnoseError(
-                    f"{path}: line {line_no}: column {header[col]!r} ({key}) is not a finite number: {cell!r}"
-                )
-            values[key].append(value)
-        line_nos.append(line_no)
-    arrays = {key: np.asarray(v, dtype=float) for key, v in values.items()}
+    arrays = {key: table.data[:, col] for key, col in index.items()}
+    for key, col in index.items():
+        bad = ~np.isfinite(arrays[key])
+        if bad.any():
+            row = int(np.argmax(bad))
+            raise InputError(f"{path}: line {table.line(row)}: column {header[col]!r} ({key}) is not "
+                             f"a finite number ({_cell_text(arrays[key][row])})")
     t = arrays["t"]
     if t.size < 2:
-        raise DiagnoseError(f"{path}: fewer than two data rows")
+        raise InputError(f"{path}: fewer than two data rows")
     steps = np.diff(t)
     if np.any(steps <= 0):
         bad = int(np.argmax(steps <= 0))
-        raise DiagnoseError(
-            f"{path}: line {line_nos[bad + 1]}: time column {mapping['t']!r} is not increasing "
+        raise InputError(
+            f"{path}: line {table.line(bad + 1)}: time column {mapping['t']!r} is not increasing "
             f"({t[bad]:g} -> {t[bad + 1]:g})"
         )
-    return AxisData(
-        t=t,
-        u=arrays["u"],
-        q=arrays.get("q"),
-        qd=arrays.get("qd"),
-        r=arrays.get("r"),
-        name=path.name,
-    )
+    return AxisData(t=t, u=arrays["u"], q=arrays.get("q"), qd=arrays.get("qd"), r=arrays.get("r"),
+                    name=path.name)
+
+
+def _cell_text(value: float) -> str:
+    # the reader keeps an empty cell as NaN
+    return "empty or nan" if math.isnan(value) else repr(float(value))
 
 
 def write_axis_csv(path: str | Path, columns: Mapping[str, np.ndarray]) -> None:

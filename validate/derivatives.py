@@ -18,7 +18,7 @@ import numpy as np
 from scipy import signal
 
 from validate.data import AxisData
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 
 POLYORDER = 3
 MIN_SEGMENT = 21          # samples; shorter runs cannot be differentiated robustly
@@ -191,7 +191,7 @@ def estimate_states(data: AxisData) -> States:
         segments.append(seg)
         windows.append(w)
     if not segments or valid.sum() < 50:
-        raise DiagnoseError(
+        raise InputError(
             f"{data.name}: too few usable samples ({int(valid.sum())}) after splitting at time gaps "
             f"and trimming segment edges; need at least 50"
         )

@@ -17,7 +17,7 @@ from typing import Any, Mapping
 
 import yaml
 
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 
 #: Nested groups of the YAML schema: group -> {key in the group: flat field name}.
 GROUPS: dict[str, dict[str, str]] = {
@@ -111,7 +111,7 @@ def _ab_to_polar(a: float, b: float) -> tuple[float, float]:
 
 def _number(value: Any, where: str) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise DiagnoseError(f"{where} must be a finite number, got {value!r}")
+        raise InputError(f"{where} must be a finite number, got {value!r}")
     return float(value)
 
 
@@ -120,25 +120,25 @@ def model_from_mapping(data: Any, source: str = "model") -> EffortModel:
     if data is None:
         data = {}
     if not isinstance(data, Mapping):
-        raise DiagnoseError(f"{source}: expected a mapping of model terms, got {type(data).__name__}")
+        raise InputError(f"{source}: expected a mapping of model terms, got {type(data).__name__}")
     flat: dict[str, float] = {}
     top = (_FLAT - {f for g in GROUPS.values() for f in g.values()}) | set(GROUPS)
     for key, value in data.items():
         if key in GROUPS:
             if not isinstance(value, Mapping):
-                raise DiagnoseError(f"{source}: {key} must be a mapping with {', '.join(GROUPS[key])}")
+                raise InputError(f"{source}: {key} must be a mapping with {', '.join(GROUPS[key])}")
             for sub, sub_value in value.items():
                 if sub not in GROUPS[key]:
-                    raise DiagnoseError(
+                    raise InputError(
                         f"{source}: unknown key {key}.{sub} (known: {', '.join(GROUPS[key])})"
                     )
                 flat[GROUPS[key][sub]] = _number(sub_value, f"{source}: {key}.{sub}")
         elif key in top:
             flat[key] = _number(value, f"{source}: {key}")
         else:
-            raise DiagnoseError(f"{source}: unknown model term {key!r} (known: {', '.join(sorted(top))})")
+            raise InputError(f"{source}: unknown model term {key!r} (known: {', '.join(sorted(top))})")
     if flat.get("ripple_amplitude", 0.0) != 0.0 and flat.get("ripple_period", 0.0) <= 0.0:
-        raise DiagnoseError(f"{source}: ripple.period must be positive when ripple.amplitude is set")
+        raise InputError(f"{source}: ripple.period must be positive when ripple.amplitude is set")
     for members in GROUPS.values():
         amp, phase = members["amplitude"], members["phase"]
         if flat.get(amp, 0.0) < 0.0:
@@ -151,17 +151,17 @@ def model_from_mapping(data: Any, source: str = "model") -> EffortModel:
 
 
 def load_model(path: str | Path) -> EffortModel:
-    """Read MODEL.yaml; raise DiagnoseError for unreadable files and bad YAML."""
+    """Read MODEL.yaml; raise InputError for unreadable files and bad YAML."""
     path = Path(path)
     try:
         text = path.read_text(encoding="utf-8")
     except (OSError, UnicodeDecodeError) as exc:
-        raise DiagnoseError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
+        raise InputError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
     try:
         data = yaml.safe_load(text)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}" if mark is not None else ""
         problem = getattr(exc, "problem", None) or "invalid YAML"
-        raise DiagnoseError(f"{path}: bad YAML{where}: {problem}") from None
+        raise InputError(f"{path}: bad YAML{where}: {problem}") from None
     return model_from_mapping(data, str(path))

@@ -8,20 +8,13 @@ import numpy as np
 
 from validate.basis import predict
 from validate.derivatives import States
-from validate.errors import DiagnoseError
+from analysis.plots import pyplot, save
 from validate.selection import Selection
 
 
 def plot_diagnosis(path: str | Path, states: States, selection: Selection, title: str) -> None:
     """Write the two-panel figure; matplotlib is optional, so say how to get it if missing."""
-    try:
-        import matplotlib
-        matplotlib.use("Agg")  # no display on CI or over ssh
-        import matplotlib.pyplot as plt
-    except ImportError:
-        raise DiagnoseError(
-            "--plot needs matplotlib: pip install matplotlib (or the project's [plot] extra)"
-        ) from None
+    plt = pyplot()
     nominal = predict(selection.nominal, states)
     extended = predict(selection.extended, states)
     # Residuals of unused samples (segment edges, standstill, near reversals) are gaps:
@@ -42,9 +35,4 @@ def plot_diagnosis(path: str | Path, states: States, selection: Selection, title
     bottom.set_ylabel("residual (fitted samples)")
     bottom.legend(loc="upper right", fontsize=8)
     fig.tight_layout()
-    try:
-        fig.savefig(path, dpi=110)
-    except OSError as exc:
-        raise DiagnoseError(f"{path}: cannot write the plot: {exc.strerror or exc}") from None
-    finally:
-        plt.close(fig)
+    save(fig, path, dpi=110)

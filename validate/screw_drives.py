@@ -22,7 +22,7 @@ from pathlib import Path
 import numpy as np
 
 from validate.data import AxisData, write_axis_csv
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 
 NOMINAL_TORQUE = 9.84e-3            # N m per 100 %
 RPM = 2.0 * math.pi / 60.0          # rad/s per rpm
@@ -48,11 +48,11 @@ def read_epos(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     try:
         lines = path.read_text(encoding="latin-1").splitlines()
     except OSError as exc:
-        raise DiagnoseError(f"{path}: cannot read: {exc.strerror or exc}") from None
+        raise InputError(f"{path}: cannot read: {exc.strerror or exc}") from None
     try:
         start = next(i for i, line in enumerate(lines) if line.strip().lower().startswith("ms;")) + 1
     except StopIteration:
-        raise DiagnoseError(f"{path}: no 'ms;rpm;%' column header; not an EPOS-Studio export") from None
+        raise InputError(f"{path}: no 'ms;rpm;%' column header; not an EPOS-Studio export") from None
     rows = []
     for line_no, line in enumerate(lines[start:], start=start + 1):
         cells = line.split(";")
@@ -61,14 +61,14 @@ def read_epos(path: str | Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         try:
             parsed = [_cell(c) for c in cells[:3]]
         except ValueError:
-            raise DiagnoseError(f"{path}: line {line_no}: not a number: {line.strip()!r}") from None
+            raise InputError(f"{path}: line {line_no}: not a number: {line.strip()!r}") from None
         if any(edited for _, edited in parsed):
             if rows or line_no != start + 1:
-                raise DiagnoseError(f"{path}: line {line_no}: hand-edited value {line.strip()!r}")
+                raise InputError(f"{path}: line {line_no}: hand-edited value {line.strip()!r}")
             continue  # the known hand-edited first sample
         rows.append([value for value, _ in parsed])
     if len(rows) < 2:
-        raise DiagnoseError(f"{path}: fewer than two samples")
+        raise InputError(f"{path}: fewer than two samples")
     table = np.asarray(rows)
     return table[:, 0] * 1e-3, -table[:, 1] * RPM, -table[:, 2] * 0.01 * NOMINAL_TORQUE
 
@@ -100,7 +100,7 @@ def steady_state(drive: str, root: str | Path | None = None,
     folder = Path(root or default_root()) / "experiments" / drive / "steady_state" / payload
     paths = sorted(folder.glob("*.csv"), key=_speed)
     if not paths:
-        raise DiagnoseError(f"{folder}: no steady-state runs")
+        raise InputError(f"{folder}: no steady-state runs")
     return concatenate(paths, f"{drive}/steady_state/{payload}")
 
 
@@ -126,7 +126,7 @@ def main(argv: list[str] | None = None) -> int:
             data = start_stop(args.drive, args.start_stop, args.root)
         else:
             data = steady_state(args.drive, args.root, args.payload)
-    except DiagnoseError as exc:
+    except InputError as exc:
         print(f"screw_drives: error: {exc}", file=sys.stderr)
         return 2
     write_axis_csv(args.output, {"t": data.t, "qd": data.qd, "u": data.u})

@@ -71,7 +71,7 @@ def test_frf_needs_fs_without_a_time_column(tmp_path, capsys):
 
 
 @pytest.mark.parametrize("args, message", [
-    (["frf", "missing.csv", *FRF_ARGS], "missing.csv: cannot read the trace"),
+    (["frf", "missing.csv", *FRF_ARGS], "missing.csv: cannot read"),
     (["frf", "{t}", "--d", "Nois.out[0]", "--u", "PlantInput.out", "--e", "Controller.jointErrors"],
      "has no column 'Nois.out[0]' (did you mean Noise.out"),
     (["frf", "{t}", "{t}", *FRF_ARGS], "--d names 1 column(s) (Noise.out[0]) for 2 traces"),
@@ -79,8 +79,8 @@ def test_frf_needs_fs_without_a_time_column(tmp_path, capsys):
      "1 excited input(s) but 2 plant input column(s)"),
     (["frf", "{t}", *FRF_ARGS, "--resolution", "0.01"], "measure longer or ask for a coarser --resolution"),
     (["frf", "{t}", *FRF_ARGS, "--start", "100"], "no samples between 100.0 s"),
-    (["frf", "{bad}", *FRF_ARGS], "line 3: 'abc' is not a number"),
-    (["frf", "{empty}", *FRF_ARGS], "the trace is empty"),
+    (["frf", "{bad}", *FRF_ARGS], "line 3: column 'a' is not a number: 'abc'"),
+    (["frf", "{empty}", *FRF_ARGS], "empty file or no header row"),
     (["margins", "--frf", "{t}", "--script", "x.ops", "--controller", "C"], "not a JSON file"),
     (["rga", "--frf", "nofile.json"], "nofile.json: cannot read"),
 ])

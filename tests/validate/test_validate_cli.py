@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from validate.causes import BY_NAME
-from validate.cli import SUBCOMMANDS, build_parser, main
+from validate.cli import build_parser, main, modes
 from validate.data import write_axis_csv
 from validate.synthetic import generate, make_case
 
@@ -97,7 +97,8 @@ def test_plot_without_matplotlib_is_a_clear_error(files, capsys, monkeypatch):
     status = run(["axis", root / "data.csv", "--model", root / "model.yaml",
                   "--columns", "t=time,q=pos,u=force", "--plot", root / "none.png"])
     assert status == 2
-    assert "--plot needs matplotlib: pip install matplotlib" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "need matplotlib" in err and "pip install" in err
 
 
 def bad_files(root: Path) -> dict[str, Path]:
@@ -120,7 +121,7 @@ def bad_files(root: Path) -> dict[str, Path]:
 
 @pytest.mark.parametrize("case, message", [
     ("missing_column", "no column 'effort' for u (actuator effort); columns are: time, pos, force"),
-    ("nan", "line 3: column 'q' (q) is not a finite number: 'nan'"),
+    ("nan", "line 3: column 'q' (q) is not a finite number (empty or nan)"),
     ("backwards", "line 4: time column 't' is not increasing"),
     ("one_way", "too little excitation: only 0.0 % of the moving samples have negative velocity"),
     ("still", "too little excitation: the axis moves in only 0 of"),
@@ -168,8 +169,9 @@ def test_subprocess_console_entry_no_traceback(tmp_path):
     assert result.stderr.startswith("diagnose: error: ")
 
 
-def test_subcommand_structure_is_ready_for_more():
-    assert list(SUBCOMMANDS) == ["axis", "torso", "base"]
+def test_modes_come_from_the_entry_point_group():
+    # axis is validate's own; torso and base are SERGIO's, registered by sergio/diagnose
+    assert list(modes())[:1] == ["axis"] and {"torso", "base"} <= set(modes())
     parser = build_parser()
     with pytest.raises(SystemExit) as info:
         parser.parse_args([])

@@ -4,7 +4,7 @@ import math
 
 import pytest
 
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 from validate.model import EffortModel, load_model, model_from_mapping
 
 
@@ -41,16 +41,16 @@ def test_round_trip_keeps_nominal_keys_and_adds_terms():
     ([1, 2], "expected a mapping of model terms"),
 ])
 def test_bad_model(data, message):
-    with pytest.raises(DiagnoseError, match=message):
+    with pytest.raises(InputError, match=message):
         model_from_mapping(data)
 
 
 def test_bad_yaml_file(tmp_path):
     path = tmp_path / "model.yaml"
     path.write_text("inertia: [1,\n")
-    with pytest.raises(DiagnoseError, match=r"bad YAML at line \d+"):
+    with pytest.raises(InputError, match=r"bad YAML at line \d+"):
         load_model(path)
-    with pytest.raises(DiagnoseError, match="cannot read"):
+    with pytest.raises(InputError, match="cannot read"):
         load_model(tmp_path / "absent.yaml")
 
 

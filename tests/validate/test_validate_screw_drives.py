@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from validate.axis import diagnose_axis
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 from validate.model import load_model
 from validate.screw_drives import NOMINAL_TORQUE, RPM, main, read_epos, start_stop, steady_state
 
@@ -57,10 +57,10 @@ def test_concatenated_runs_are_separate_segments():
 def test_hand_edit_elsewhere_is_an_error(tmp_path):
     path = tmp_path / "x.csv"
     path.write_text("Sampling period:;1.0\nms;rpm;%\n0;1;2\n1;1;5,,was 2\n2;1;2\n")
-    with pytest.raises(DiagnoseError, match="line 4: hand-edited value"):
+    with pytest.raises(InputError, match="line 4: hand-edited value"):
         read_epos(path)
     path.write_text("a,b\n1,2\n")
-    with pytest.raises(DiagnoseError, match="not an EPOS-Studio export"):
+    with pytest.raises(InputError, match="not an EPOS-Studio export"):
         read_epos(path)
 
 

@@ -1,6 +1,6 @@
 """`diagnose base`: hidden bus and plant effects in base logs are found, and nothing else.
 
-The logs are simulated here (``validate.sergio_synthetic``: the MecanumBase plant
+The logs are simulated here (``sergio.diagnose.synthetic``: the MecanumBase plant
 through the bus's actuator chain, a PI velocity loop at 1 kHz) with one hidden
 effect each; the shipped log sergio/data/base_test.csv comes from the deployer.
 """
@@ -12,7 +12,7 @@ import numpy as np
 import pytest
 
 from validate.cli import main
-from validate.sergio_synthetic import base_log
+from sergio.diagnose.synthetic import base_log
 
 DATA = Path(__file__).resolve().parents[2] / "sergio" / "data"
 X_ONLY = ((0, 0.5), (0, -0.5))

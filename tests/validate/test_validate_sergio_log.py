@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from validate.errors import DiagnoseError
-from validate.sergio_log import (actuators, frame_loss_finding, held_rows, is_bus_rate, read_log,
+from analysis.errors import InputError
+from sergio.diagnose.log import (actuators, frame_loss_finding, held_rows, is_bus_rate, read_log,
                                  signal)
 
 
@@ -23,25 +23,25 @@ def test_leading_nan_rows_of_the_recorder_are_dropped(tmp_path):
 
 def test_nan_after_the_start_names_the_line_and_column(tmp_path):
     path = write(tmp_path / "log.csv", ["time", "A.out[0]"], [[0.0, 1.0], [0.001, "nan"], [0.002, 1.0]])
-    with pytest.raises(DiagnoseError, match=r"line 3: column 'A.out\[0\]' is not a finite number"):
+    with pytest.raises(InputError, match=r"line 3: column 'A.out\[0\]' is not a finite number"):
         read_log(path)
 
 
 def test_time_must_increase_and_exist(tmp_path):
     path = write(tmp_path / "log.csv", ["time", "A.out[0]"], [[0.0, 1.0], [0.002, 1.0], [0.001, 1.0]])
-    with pytest.raises(DiagnoseError, match=r"line 4: time column 'time' is not increasing"):
+    with pytest.raises(InputError, match=r"line 4: time column 'time' is not increasing"):
         read_log(path)
     path = write(tmp_path / "notime.csv", ["t", "A.out[0]"], [[0.0, 1.0], [0.1, 1.0]])
-    with pytest.raises(DiagnoseError, match="no column 'time'"):
+    with pytest.raises(InputError, match="no column 'time'"):
         read_log(path)
-    with pytest.raises(DiagnoseError, match="cannot read"):
+    with pytest.raises(InputError, match="cannot read"):
         read_log(tmp_path / "missing.csv")
 
 
 def test_missing_signal_columns_are_named(tmp_path):
     path = write(tmp_path / "log.csv", ["time", "OutputLimit.out[0]"], [[0.0, 1.0], [0.1, 1.0]])
     log = read_log(path)
-    with pytest.raises(DiagnoseError) as info:
+    with pytest.raises(InputError) as info:
         signal(log, ("OutputLimit.out", "Soem.Slave_1003.pwmDutyMotors.values"), 2, "the commands")
     message = str(info.value)
     assert "OutputLimit.out[0..1]" in message and "pwmDutyMotors.values[0..1]" in message

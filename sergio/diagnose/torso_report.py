@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from validate.model import EffortModel
-from validate.sergio_log import Actuators
+from sergio.diagnose.log import Actuators
 
 JOINT_INDEX = {"legs": 0, "trunk": 1}
 _SOURCES = {"held-out blocks of DATA": "held-out blocks of LOG", "validation data": "validation log"}

@@ -13,7 +13,7 @@ from typing import Callable
 import numpy as np
 from scipy import optimize
 
-from validate.sergio_base_eval import Evaluator, Fit, Params, set_noise
+from sergio.diagnose.base_eval import Evaluator, Fit, Params, set_noise
 from validate.statistics import ALPHA, MIN_GAIN, gain, p_value, significant
 
 

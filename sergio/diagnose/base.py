@@ -3,7 +3,7 @@
 The logged wheel commands (bits -> volts -> amperes -> motor torque through the
 bus's actuator chain, lagged by the nominal process-data delay) are compared,
 in robot coordinates, with the effort the nominal base needs along the measured
-motion (``validate.sergio_base_model``). Causes: ``actuator_offset`` (per
+motion (``sergio.diagnose.base_model``). Causes: ``actuator_offset`` (per
 channel), ``time_delay``, ``drive_train_compliance``, ``wheel_radius_error``,
 and, from held rows of a log at the bus rate, ``frame_loss``.
 """
@@ -16,11 +16,11 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from validate.errors import DiagnoseError
-from validate.sergio_base_eval import Evaluator, Params, noise_sigma, set_noise, split_rows
-from validate.sergio_base_fit import apply_nominal, select
-from validate.sergio_base_model import Constants, Motion, constants, motion
-from validate.sergio_log import (BUS_PERIOD, Actuators, Log, frame_loss_finding, held_rows,
+from analysis.errors import InputError
+from sergio.diagnose.base_eval import Evaluator, Params, noise_sigma, set_noise, split_rows
+from sergio.diagnose.base_fit import apply_nominal, select
+from sergio.diagnose.base_model import Constants, Motion, constants, motion
+from sergio.diagnose.log import (BUS_PERIOD, Actuators, Log, frame_loss_finding, held_rows,
                                  is_bus_rate, nominal_frame_loss, parse_ports, signal)
 from validate.statistics import ALPHA, MIN_GAIN, STRUCTURE_RATIO, gain, p_value
 
@@ -49,7 +49,7 @@ def nominal_base(overrides: Mapping[str, Any] | None = None) -> Any:
     try:
         return MecanumBase(overrides=dict(overrides or {}))
     except (ParameterError, ValueError) as exc:
-        raise DiagnoseError(f"nominal base model: {exc}") from None
+        raise InputError(f"nominal base model: {exc}") from None
 
 
 def read_base(log: Log, chain: Actuators, plant: Any, columns: str | None = None) -> BaseLog:
@@ -82,7 +82,7 @@ def prepare(base: BaseLog, plant: Any, chain: Actuators) -> Prepared:
     per_bit = c.n * (c.T * chain.nm_per_bit[:, None]).T     # 3 x 4
     fit_rows, hold_rows = split_rows(m)
     if sum(r.size for r in fit_rows) < MIN_USABLE:
-        raise DiagnoseError(
+        raise InputError(
             f"{base.log.name}: too little excitation: only {sum(r.size for r in fit_rows)} usable "
             f"samples where the base moves with every wheel and roller turning; drive it (in "
             f"several directions) for a few seconds")
@@ -125,7 +125,7 @@ def rms_parts(residuals: list[np.ndarray], scale: np.ndarray) -> tuple[float, li
 def diagnose_base(base: BaseLog, plant: Any, chain: Actuators,
                   validation: BaseLog | None = None) -> dict[str, Any]:
     """Diagnose a base log; return the JSON-ready report."""
-    from validate.sergio_base_report import base_report
+    from sergio.diagnose.base_report import base_report
     prepared = prepare(base, plant, chain)
     ev = prepared.evaluator
     nominal = nominal_params(plant, chain)

@@ -9,12 +9,12 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from validate.sergio_base import (DIRECTIONS, UNITS, WHEELS, BaseLog, Prepared, motor_scale,
+from sergio.diagnose.base import (DIRECTIONS, UNITS, WHEELS, BaseLog, Prepared, motor_scale,
                                   rms_parts, structure_ratio, unexplained)
-from validate.sergio_base_eval import Params, set_noise
-from validate.sergio_base_fit import Step
-from validate.sergio_base_model import cutoff
-from validate.sergio_log import BUS_PERIOD, Actuators
+from sergio.diagnose.base_eval import Params, set_noise
+from sergio.diagnose.base_fit import Step
+from sergio.diagnose.base_model import cutoff
+from sergio.diagnose.log import BUS_PERIOD, Actuators
 from validate.statistics import ALPHA, gain
 
 

@@ -12,7 +12,6 @@ torque, from ``sergio/bus.yaml``) and the frame-loss detector (held rows).
 
 from __future__ import annotations
 
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -21,7 +20,8 @@ from typing import Mapping, Sequence
 import numpy as np
 from scipy import stats
 
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
+from analysis.traces import read_table
 
 #: The bus cycle of the SERGIO scripts (Soem's activity period, TS = 0.001 s).
 BUS_PERIOD = 0.001
@@ -43,47 +43,33 @@ class Log:
 
 
 def read_log(path: str | Path) -> Log:
-    """Read a deployer CSV log; raise DiagnoseError with a one-line reason if unusable."""
+    """Read a deployer CSV log; raise InputError with a one-line reason if unusable."""
     path = Path(path)
-    try:
-        text = path.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise DiagnoseError(f"{path}: cannot read: {getattr(exc, 'strerror', None) or exc}") from None
-    rows = [row for row in csv.reader(text.splitlines()) if row and any(c.strip() for c in row)]
-    if not rows:
-        raise DiagnoseError(f"{path}: empty file or no header row")
-    header = [h.strip() for h in rows[0]]
+    trace = read_table(path)
+    header, table = trace.columns, trace.data
     if "time" not in header:
-        raise DiagnoseError(f"{path}: no column 'time' (a deployer --record log starts with it); "
-                            f"columns are: {', '.join(header[:12])}{' ...' if len(header) > 12 else ''}")
-    table = np.full((len(rows) - 1, len(header)), np.nan)
-    for i, row in enumerate(rows[1:]):
-        for j, cell in enumerate(row[:len(header)]):
-            try:
-                table[i, j] = float(cell)
-            except ValueError:
-                raise DiagnoseError(f"{path}: line {i + 2}: column {header[j]!r} is not a number: "
-                                    f"{cell.strip()!r}") from None
+        raise InputError(f"{path}: no column 'time' (a deployer --record log starts with it); "
+                         f"columns are: {', '.join(header[:12])}{' ...' if len(header) > 12 else ''}")
     # the recorder pads rows before a port's first sample with NaN: drop those leading rows
     bad = ~np.all(np.isfinite(table), axis=1)
     start = int(np.argmin(bad)) if not bad.all() else table.shape[0]
     if start == table.shape[0]:
-        raise DiagnoseError(f"{path}: no complete row (every row has an empty or NaN cell)")
+        raise InputError(f"{path}: no complete row (every row has an empty or NaN cell)")
     later = np.nonzero(bad[start:])[0]
     if later.size:
         i = start + int(later[0])
         j = int(np.nonzero(~np.isfinite(table[i]))[0][0])
-        raise DiagnoseError(f"{path}: line {i + 2}: column {header[j]!r} is not a finite number")
+        raise InputError(f"{path}: line {trace.line(i)}: column {header[j]!r} is not a finite number")
     table = table[start:]
     t = table[:, header.index("time")]
     if t.size < 2:
-        raise DiagnoseError(f"{path}: fewer than two data rows")
+        raise InputError(f"{path}: fewer than two data rows")
     steps = np.diff(t)
     if np.any(steps <= 0):
         k = int(np.argmax(steps <= 0))
-        raise DiagnoseError(f"{path}: line {start + k + 3}: time column 'time' is not increasing "
-                            f"({t[k]:g} -> {t[k + 1]:g})")
-    return Log(path.name, t, {h: table[:, j] for j, h in enumerate(header)}, start + 2)
+        raise InputError(f"{path}: line {trace.line(start + k + 1)}: time column 'time' is not "
+                         f"increasing ({t[k]:g} -> {t[k + 1]:g})")
+    return Log(path.name, t, {h: table[:, j] for j, h in enumerate(header)}, trace.line(start))
 
 
 def signal(log: Log, candidates: Sequence[str], count: int, what: str) -> tuple[str, np.ndarray]:
@@ -95,7 +81,7 @@ def signal(log: Log, candidates: Sequence[str], count: int, what: str) -> tuple[
     wanted = " or ".join(f"{p}[0..{count - 1}]" for p in candidates)
     partial = [n for p in candidates for n in log.columns if n.startswith(p + "[")]
     found = f" (found only {', '.join(partial)})" if partial else ""
-    raise DiagnoseError(f"{log.name}: missing columns for {what}: {wanted}{found}; record them "
+    raise InputError(f"{log.name}: missing columns for {what}: {wanted}{found}; record them "
                         f"with deployer ... --record LOG.csv --ports {candidates[0]},...")
 
 
@@ -107,9 +93,9 @@ def parse_ports(spec: str | None, known: Mapping[str, Sequence[str]]) -> dict[st
     for item in spec.split(","):
         key, sep, value = (part.strip() for part in item.partition("="))
         if not sep or not value:
-            raise DiagnoseError(f"--columns: expected SIGNAL=PORT, got {item.strip()!r}")
+            raise InputError(f"--columns: expected SIGNAL=PORT, got {item.strip()!r}")
         if key not in known:
-            raise DiagnoseError(f"--columns: unknown signal {key!r} (known: {', '.join(known)})")
+            raise InputError(f"--columns: unknown signal {key!r} (known: {', '.join(known)})")
         out[key] = [value]
     return out
 
@@ -152,7 +138,7 @@ def actuators(targets: Sequence[str], bus_path: str | None = None) -> Actuators:
     drives = {d.target: d for s in spec.slaves for d in getattr(s, "drives", ())}
     missing = [t for t in targets if t not in drives]
     if missing:
-        raise DiagnoseError(f"bus description {spec.path}: no drive for {', '.join(missing)}")
+        raise InputError(f"bus description {spec.path}: no drive for {', '.join(missing)}")
     ds = [drives[t] for t in targets]
     pick = lambda attr: np.array([float(getattr(d, attr)) for d in ds])  # noqa: E731
     # a command logged at tick k is read by the master at k+1 (+ delay_commands) and acts

@@ -17,7 +17,7 @@ from functools import lru_cache
 import numpy as np
 import scipy.linalg
 
-from validate.sergio_base_model import (Constants, Motion, cutoff, filtered, measured_effort,
+from sergio.diagnose.base_model import (Constants, Motion, cutoff, filtered, measured_effort,
                                         model_effort, nuisance)
 
 BLOCKS, HELD_OUT = 8, (2, 5)

@@ -22,9 +22,9 @@ import numpy as np
 from validate.axis import check_excitation, diagnose_states
 from validate.data import AxisData
 from validate.derivatives import States, estimate_states
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 from validate.model import EffortModel
-from validate.sergio_log import (BUS_PERIOD, Actuators, Log, frame_loss_finding,
+from sergio.diagnose.log import (BUS_PERIOD, Actuators, Log, frame_loss_finding,
                                  held_rows, is_bus_rate, nominal_frame_loss, parse_ports, signal)
 from validate.statistics import ALPHA
 
@@ -57,7 +57,7 @@ def _torso(overrides: Mapping[str, Any]) -> Any:
     try:
         return Torso(overrides=dict(overrides))
     except (ParameterError, ValueError) as exc:
-        raise DiagnoseError(f"nominal torso model: {exc}") from None
+        raise InputError(f"nominal torso model: {exc}") from None
 
 
 def read_torso(log: Log, chain: Actuators, plant: Any, columns: str | None = None) -> TorsoLog:
@@ -172,7 +172,7 @@ def diagnose_torso(torso: TorsoLog, plant: Any, chain: Actuators,
         name = f"{torso.log.name} ({joint})"
         try:
             check_excitation(s, name)
-        except DiagnoseError as exc:
+        except InputError as exc:
             skipped[joint] = str(exc).split(": ", 1)[-1]
             extended[joint] = nominal
             continue
@@ -188,8 +188,8 @@ def diagnose_torso(torso: TorsoLog, plant: Any, chain: Actuators,
             trunk_pq = trunk_gravity(selection.extended)
     if not joints:
         reasons = "; ".join(f"{j}: {r}" for j, r in skipped.items())
-        raise DiagnoseError(f"{torso.log.name}: no joint can be diagnosed ({reasons})")
-    from validate.sergio_torso_report import torso_report
+        raise InputError(f"{torso.log.name}: no joint can be diagnosed ({reasons})")
+    from sergio.diagnose.torso_report import torso_report
     report = torso_report(torso, plant, chain, joints, extended, skipped)
     _frame_loss(report, torso)
     return report

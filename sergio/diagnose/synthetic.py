@@ -48,7 +48,7 @@ def base_log(path: str | Path, segments: Sequence[tuple[int, float]] = ((0, 0.5)
              hidden: Mapping[str, Any] | None = None, seed: int = 0) -> Path:
     """Simulate and write a base log with the ``hidden`` effects; return its path."""
     from sergio.models.base import MecanumBase
-    from validate.sergio_log import actuators
+    from sergio.diagnose.log import actuators
     hidden = dict(hidden or {})
     physics = {k: v for k, v in hidden.items() if "." in k}
     plant = MecanumBase(overrides=physics)
