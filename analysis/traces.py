@@ -5,8 +5,9 @@ and the deployer's ``--record`` write them, and any log with a header row and nu
 decides the delimiter (``,``, ``;`` or a tab), blank lines are skipped, ``nan`` and empty
 cells are NaN (the caller decides what a missing value means), anything else that is
 not a number is an error naming its line and column. The numbers are parsed by numpy
-(``loadtxt``); only a file it refuses is read again line by line, to say where it is
-malformed or to keep its empty cells (benchmarks/csv_reader.py measures both).
+(``loadtxt``, on the chosen columns only); only a file it refuses is read again line by
+line, to say where it is malformed or to keep its empty cells (benchmarks/csv_reader.py
+measures both).
 
 A column is named after the output port that fed it, element index in brackets
 (``Controller.jointErrors[0]``). Selections name columns exactly, or name a port
@@ -15,10 +16,11 @@ without an index to take all its elements in order (``Controller.jointErrors``).
 from __future__ import annotations
 
 import csv
-import io
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable, Collection
 
 import numpy as np
 
@@ -30,11 +32,13 @@ DELIMITERS = (",", ";", "\t")
 @dataclass
 class Trace:
     """One CSV file: its column names, a (samples x columns) float array and, per row,
-    the line of the file it came from (for messages)."""
+    the line of the file it came from (for messages); ``file_columns`` are all the file's
+    columns when only some were read."""
     path: str
     columns: list[str]
     data: np.ndarray
     lines: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=int))
+    file_columns: list[str] = field(default_factory=list)
 
     def column(self, name: str) -> np.ndarray:
         """The samples of column ``name``."""
@@ -55,56 +59,107 @@ def delimiter(header: str) -> str:
     return max(DELIMITERS, key=header.count)
 
 
-def read_table(path: str | Path) -> Trace:
+def read_table(path: str | Path,
+               columns: Collection[str] | Callable[[str], bool] | None = None) -> Trace:
     """Read a CSV file with a header row of names; raise InputError naming the file and,
-    for malformed data, the line."""
+    for malformed data, the line. ``columns`` (names, or a test of a name) keeps only
+    those columns, and parses only them: much faster on a wide log."""
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8-sig")
+        raw = p.read_bytes()
     except OSError as exc:
         raise InputError(f"{p}: cannot read the file: {exc.strerror or exc}") from None
+    if raw.startswith(b"\xef\xbb\xbf"):
+        raw = raw[3:]
+    first = len(raw) - len(raw.lstrip(b"\r\n \t"))   # leading blank lines
+    end = raw.find(b"\n", first)
+    try:
+        header_line = (raw[first:] if end < 0 else raw[first:end]).decode("utf-8")
     except UnicodeDecodeError:
-        raise InputError(f"{p}: cannot read: not a text (CSV) file") from None
-    first = 0
-    while first < len(text) and text[first] in "\r\n \t":
-        first += 1          # leading blank lines
-    end = text.find("\n", first)
-    header_line = text[first:] if end < 0 else text[first:end]
+        raise InputError(f"{p}: cannot read the file: not a text (CSV) file") from None
     if not header_line.strip():
         raise InputError(f"{p}: empty file or no header row")
     delim = delimiter(header_line)
     header = [h.strip() for h in next(csv.reader([header_line], delimiter=delim))]
+    while len(header) > 1 and not header[-1]:
+        header.pop()        # trailing delimiters
     if any(_is_number(h) for h in header if h):
         raise InputError(f"{p}: the first line must be a header of column names, got "
                          f"{header[:4]}...")
-    header_no = text.count("\n", 0, first) + 1
-    body = "" if end < 0 else text[end + 1:]
-    if "\r" in body:
-        body = body.replace("\r\n", "\n")      # files written on Windows
-    data = _fast(body, delim, len(header))
+    header_no = raw.count(b"\n", 0, first) + 1
+    keep = _chosen(header, columns)
+    body = b"" if end < 0 else raw[end + 1:]
+    data = _fast(p, body, delim, len(header), header_no, keep)
     if data is not None:
-        return Trace(str(p), header, data, np.arange(data.shape[0]) + header_no + 1)
-    data, lines = _careful(p, body, delim, header, header_no)
-    return Trace(str(p), header, data, lines)
-
-
-def _fast(body: str, delim: str, width: int) -> np.ndarray | None:
-    """numpy's parser; None when it refuses (a bad cell, an empty cell, a ragged row)
-    or would skip lines the line numbers must count."""
-    if not body.strip():
-        return np.empty((0, width))
-    if "\n\n" in body or "\r" in body:
-        return None         # blank lines: the careful path keeps the line numbers right
+        lines = _line_numbers(body, header_no) if b"\n\n" in body.replace(b"\r", b"") else \
+            np.arange(data.shape[0]) + header_no + 1
+        return Trace(str(p), [header[k] for k in keep], data, lines, header)
     try:
-        data = np.loadtxt(io.StringIO(body), delimiter=delim, dtype=float, ndmin=2,
-                          comments=None)
-    except ValueError:
+        text = body.decode("utf-8")
+    except UnicodeDecodeError:
+        raise InputError(f"{p}: cannot read the file: not a text (CSV) file") from None
+    data, lines = _careful(p, text, delim, header, header_no, keep)
+    return Trace(str(p), [header[k] for k in keep], data, lines, header)
+
+
+def _chosen(header: list[str], columns: Collection[str] | Callable[[str], bool] | None) -> list[int]:
+    if columns is None:
+        return list(range(len(header)))
+    test = columns if callable(columns) else set(columns).__contains__
+    return [k for k, name in enumerate(header) if test(name)]
+
+
+def _fast(p: Path, body: bytes, delim: str, width: int, header_no: int, keep: list[int]
+          ) -> np.ndarray | None:
+    """numpy's parser on the file itself; None when it refuses (a bad cell, an empty cell,
+    a ragged row, a line of blanks)."""
+    if not body.strip():
+        return np.empty((0, len(keep)))
+    if not keep:
+        return None         # nothing to parse: the careful path still checks the rows
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")      # numpy's "input contained no data"
+            data = np.loadtxt(p, delimiter=delim, dtype=float, ndmin=2, comments=None,
+                              skiprows=header_no, usecols=keep if len(keep) < width else None,
+                              encoding="utf-8-sig")
+    except (ValueError, UnicodeDecodeError):
         return None
-    return data if data.shape[1] == width else None
+    if data.shape[1] != len(keep):
+        return None
+    if len(keep) < width and not _rectangular(body, delim, width):
+        return None         # numpy checks only the columns it parses
+    return data
 
 
-def _careful(p: Path, body: str, delim: str, header: list[str], header_no: int
+def _rectangular(body: bytes, delim: str, width: int) -> bool:
+    """Every non-blank line has ``width - 1`` delimiters (counted by numpy, not per line)."""
+    buf = np.frombuffer(body, dtype=np.uint8)
+    ends = np.flatnonzero(buf == 10)
+    if buf.size and buf[-1] != 10:
+        ends = np.append(ends, buf.size)
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    marks = np.flatnonzero(buf == ord(delim))
+    per_line = np.searchsorted(marks, ends) - np.searchsorted(marks, starts)
+    content = np.flatnonzero((buf != 10) & (buf != 13))     # blank: no character but line ends
+    blank = np.searchsorted(content, ends) == np.searchsorted(content, starts)
+    return bool(np.all(per_line[~blank] == width - 1))
+
+
+def _line_numbers(body: bytes, header_no: int) -> np.ndarray:
+    """File line of every non-blank line of ``body`` (numpy skips blank lines)."""
+    buf = np.frombuffer(body.replace(b"\r", b""), dtype=np.uint8)
+    ends = np.flatnonzero(buf == 10)
+    if buf.size and buf[-1] != 10:
+        ends = np.append(ends, buf.size)
+    starts = np.concatenate([[0], ends[:-1] + 1])
+    return np.flatnonzero(ends > starts) + header_no + 1
+
+
+def _careful(p: Path, body: str, delim: str, header: list[str], header_no: int, keep: list[int]
              ) -> tuple[np.ndarray, np.ndarray]:
+    """Row by row: ragged rows and cells that are not numbers (in the kept columns) are
+    errors naming the line, empty cells NaN."""
     width = len(header)
     rows: list[list[float]] = []
     lines: list[int] = []
@@ -117,8 +172,8 @@ def _careful(p: Path, body: str, delim: str, header: list[str], header_no: int
         if len(row) != width:
             raise InputError(f"{p}: line {line_no} has {len(row)} values, the header has {width}")
         values = []
-        for name, cell in zip(header, row):
-            cell = cell.strip()
+        for k in keep:
+            name, cell = header[k], row[k].strip()
             if not cell:
                 values.append(math.nan)
                 continue
@@ -129,7 +184,7 @@ def _careful(p: Path, body: str, delim: str, header: list[str], header_no: int
                                  f"{cell!r}") from None
         rows.append(values)
         lines.append(line_no)
-    data = np.array(rows, dtype=float).reshape(len(rows), width)
+    data = np.array(rows, dtype=float).reshape(len(rows), len(keep))
     return data, np.array(lines, dtype=int)
 
 

@@ -56,8 +56,9 @@ def read_axis_csv(path: str | Path, columns: Mapping[str, str] | None = None) ->
     """Read and check an axis log; raise InputError with a one-line reason if unusable."""
     path = Path(path)
     mapping = dict(columns) if columns else parse_columns(None)
-    table = read_table(path)
+    table = read_table(path, set(mapping.values()))
     header = table.columns
+    every = ", ".join(table.file_columns)
     index: dict[str, int] = {}
     for key, name in mapping.items():
         if name in header:
@@ -66,12 +67,12 @@ def read_axis_csv(path: str | Path, columns: Mapping[str, str] | None = None) ->
         if key not in index:
             raise InputError(
                 f"{path}: no column {mapping[key]!r} for {key} ({LOGICAL_NAMES[key]}); "
-                f"columns are: {', '.join(header)}"
+                f"columns are: {every}"
             )
     if "q" not in index and "qd" not in index:
         raise InputError(
             f"{path}: needs a position column {mapping['q']!r} (q) or a velocity column "
-            f"{mapping['qd']!r} (qd); columns are: {', '.join(header)}"
+            f"{mapping['qd']!r} (qd); columns are: {every}"
         )
     arrays = {key: table.data[:, col] for key, col in index.items()}
     for key, col in index.items():
