@@ -5,7 +5,7 @@ The plant is the axis effort model run forwards (validate/model.py),
     J qdd = tau - (viscous, Coulomb, per-direction and load-proportional friction,
                    offset, gravity, ripple),
 
-integrated with a few sub-steps per control cycle, with stick-slip friction
+integrated with a few second-order (Heun) sub-steps per control cycle, with stick-slip friction
 (an axis at rest stays at rest while the drive stays within the breakaway
 friction). The controller runs once a cycle on the encoder's count (an
 incremental encoder truncates), its command is held over the cycle (a
@@ -31,7 +31,7 @@ import numpy as np
 from validate.data import AxisData
 from validate.model import EffortModel
 
-MAX_SUBSTEP = 2.5e-4      # [s] longest integration step inside a control cycle
+MAX_SUBSTEP = 5e-4        # [s] longest integration step inside a control cycle
 
 
 @dataclass(frozen=True)
@@ -132,7 +132,7 @@ def simulate(plant: EffortModel, reference: Reference, controller: Controller, r
     vel_state = 0.0
     prev_e = 0.0
     prev_y: float | None = None
-    pending = [0.0] * (rig.dead_cycles + 1)
+    pending = [0.0] * rig.dead_cycles          # commands on their way to the actuator
 
     log_q = np.empty(n)
     log_u = np.empty(n)
@@ -191,25 +191,35 @@ def simulate(plant: EffortModel, reference: Reference, controller: Controller, r
             q, v = (float(reference.q[k + 1]), float(reference.qd[k + 1])) if k + 1 < n else (q, v)
             continue
         for _ in range(subs):
-            if lag_decay:
-                tau = command + (tau - command) * lag_decay
-            else:
-                tau = command
+            start_tau = tau
+            tau = command + (tau - command) * lag_decay if lag_decay else command
+            base = 0.5 * (start_tau + tau) + disturbance - plant.offset if lag_decay else \
+                tau + disturbance - plant.offset
+            # Heun's method (second order: an explicit Euler velocity would lag half a step)
             gravity = grav_a * math.cos(q + grav_p) if grav_a else 0.0
-            ripple = rip_a * math.sin(rip_k * q + rip_p) if rip_a else 0.0
-            drive = tau + disturbance - plant.offset - gravity - ripple
+            drive = base - gravity - (rip_a * math.sin(rip_k * q + rip_p) if rip_a else 0.0)
             if v == 0.0:
                 s = 1.0 if drive > 0 else -1.0
                 if abs(drive) <= rig.stiction * _friction_level(plant, s, gravity):
                     continue
             else:
                 s = 1.0 if v > 0 else -1.0
-            friction = s * _friction_level(plant, s, gravity) + (visc_pos if s > 0 else visc_neg) * v
-            v_new = v + h * (drive - friction) / J
+            visc = visc_pos if s > 0 else visc_neg
+            a1 = (drive - s * _friction_level(plant, s, gravity) - visc * v) / J
+            v1 = v + h * a1
+            if v1 * s < 0.0:
+                q += 0.5 * h * v   # friction stops the axis within the step; it breaks away
+                v = 0.0            # again when the drive exceeds the breakaway friction
+                continue
+            q1 = q + 0.5 * h * (v + v1)
+            gravity1 = grav_a * math.cos(q1 + grav_p) if grav_a else 0.0
+            drive1 = base - gravity1 - (rip_a * math.sin(rip_k * q1 + rip_p) if rip_a else 0.0)
+            a2 = (drive1 - s * _friction_level(plant, s, gravity1) - visc * v1) / J
+            v_new = v + 0.5 * h * (a1 + a2)
             if v_new * s < 0.0:
-                v_new = 0.0       # friction stops the axis; it breaks away again if the drive can
+                v_new = 0.0
+            q += 0.5 * h * (v + v_new)
             v = v_new
-            q += h * v
 
     if open_loop:
         from validate.basis import predict
