@@ -23,7 +23,7 @@ MIN_DIRECTION_SHARE = 0.05    # of the moving samples, for each direction
 
 def check_excitation(states: States, name: str) -> None:
     """Refuse data that cannot tell friction, offset and gravity apart."""
-    qd, eps = states.qd[states.valid], states.eps[states.valid]
+    qd, eps = states.direction_velocity[states.valid], states.eps[states.valid]
     pos, neg = int(np.sum(qd > eps)), int(np.sum(qd < -eps))
     moving = pos + neg
     if moving < MIN_MOVING_SHARE * qd.size:

@@ -3,32 +3,44 @@
 from __future__ import annotations
 
 import numpy as np
+from scipy.interpolate import CubicSpline
 
 from validate.derivatives import States
 from validate.model import LINEAR, EffortModel
 
 
 def shifted(states: States, delay: float, mask: np.ndarray | None = None
-            ) -> tuple[np.ndarray | None, np.ndarray, np.ndarray]:
-    """Return q, qd, qdd at t + delay (interpolated within each segment), at ``mask`` samples."""
+            ) -> tuple[np.ndarray | None, np.ndarray, np.ndarray, np.ndarray]:
+    """Return q, qd, qdd and the direction velocity (States.direction_velocity) at t + delay
+    (interpolated within each segment), at ``mask`` samples.
+
+    A band-limited log is sampled at a few times its band only: there the interpolation is
+    a cubic spline (a straight line between samples would cut the top of the band by a
+    few per cent, which an inertia error then makes up for)."""
+    series = [states.q, states.qd, states.qdd, states.direction_velocity]
     if delay == 0.0:
         if mask is None:
-            return states.q, states.qd, states.qdd
-        return (None if states.q is None else states.q[mask]), states.qd[mask], states.qdd[mask]
+            return tuple(series)  # type: ignore[return-value]
+        return tuple(None if x is None else x[mask] for x in series)  # type: ignore[return-value]
     chosen = np.arange(states.n) if mask is None else np.nonzero(mask)[0]
-    q = None if states.q is None else np.empty(chosen.size)
-    qd, qdd = np.empty(chosen.size), np.empty(chosen.size)
+    out = [None if x is None else np.empty(chosen.size) for x in series]
+    smooth = any(c.filtered for c in states.conditioning)
     bounds = np.searchsorted(chosen, [seg.start for seg in states.segments] + [states.n])
     for seg, lo, hi in zip(states.segments, bounds[:-1], bounds[1:]):
         if hi <= lo:
             continue
         ts = states.t[seg]
         at = states.t[chosen[lo:hi]] + delay
-        if q is not None:
-            q[lo:hi] = np.interp(at, ts, states.q[seg])
-        qd[lo:hi] = np.interp(at, ts, states.qd[seg])
-        qdd[lo:hi] = np.interp(at, ts, states.qdd[seg])
-    return q, qd, qdd
+        for target, x in zip(out, series):
+            if target is not None:
+                target[lo:hi] = _interpolate(ts, x[seg], at, smooth)
+    return tuple(out)  # type: ignore[return-value]
+
+
+def _interpolate(ts: np.ndarray, x: np.ndarray, at: np.ndarray, smooth: bool) -> np.ndarray:
+    if not smooth or ts.size < 4:
+        return np.interp(at, ts, x)
+    return CubicSpline(ts, x, extrapolate=False)(np.clip(at, ts[0], ts[-1]))
 
 
 def _gravity_at(states: States, delay: float, mask: np.ndarray | None
@@ -36,6 +48,7 @@ def _gravity_at(states: States, delay: float, mask: np.ndarray | None
     """The states' own gravity columns (fixed, a, b) at t + delay, at ``mask`` samples."""
     columns = states.gravity_columns
     chosen = np.arange(states.n) if mask is None else np.nonzero(mask)[0]
+    smooth = any(c.filtered for c in states.conditioning)
     if delay == 0.0:
         return tuple(c[chosen] for c in columns)
     out = tuple(np.empty(chosen.size) for _ in columns)
@@ -44,19 +57,42 @@ def _gravity_at(states: States, delay: float, mask: np.ndarray | None
         if hi > lo:
             at = states.t[chosen[lo:hi]] + delay
             for target, column in zip(out, columns):
-                target[lo:hi] = np.interp(at, states.t[seg], column[seg])
+                target[lo:hi] = _interpolate(states.t[seg], column[seg], at, smooth)
     return out
+
+
+#: Columns that are not linear in the band-limited states: on a filtered log each gets the
+#: effort's own low-pass, so that both sides of the comparison saw the same filter.
+NONLINEAR_COLUMNS = ("coulomb", "coulomb_pos", "coulomb_neg", "viscous_pos", "viscous_neg",
+                     "grav_a", "grav_b", "load_friction", "ripple_s", "ripple_c")
 
 
 def regressors(
     states: States, delay: float, ripple_period: float, grav_a: float, grav_b: float,
-    mask: np.ndarray | None = None,
+    mask: np.ndarray | None = None, needed: tuple[str, ...] | None = None,
 ) -> dict[str, np.ndarray]:
-    """Return one column per linear coefficient (at ``mask`` samples); load uses the given gravity."""
-    q, qd, qdd = shifted(states, delay, mask)
+    """Return one column per linear coefficient (at ``mask`` samples); load uses the given gravity.
+
+    ``needed`` names the columns the caller uses (default all): only those are filtered."""
+    if mask is not None and any(c.filtered for c in states.conditioning):
+        full = regressors(states, delay, ripple_period, grav_a, grav_b, None, needed)
+        return {name: col[mask] for name, col in full.items()}
+    cols = _columns(states, delay, ripple_period, grav_a, grav_b, mask)
+    if mask is None and any(c.filtered for c in states.conditioning):
+        for name in NONLINEAR_COLUMNS:
+            if (needed is None or name in needed) and np.any(cols[name]):
+                cols[name] = states.smooth(cols[name])
+    return cols
+
+
+def _columns(
+    states: States, delay: float, ripple_period: float, grav_a: float, grav_b: float,
+    mask: np.ndarray | None,
+) -> dict[str, np.ndarray]:
+    q, qd, qdd, v = shifted(states, delay, mask)
     eps = states.eps if mask is None else states.eps[mask]
-    pos = (qd > eps).astype(float)
-    neg = (qd < -eps).astype(float)
+    pos = (v > eps).astype(float)
+    neg = (v < -eps).astype(float)
     sign = pos - neg
     zeros = np.zeros_like(qd)
     cols: dict[str, np.ndarray] = {
@@ -66,8 +102,8 @@ def regressors(
         "offset": np.ones_like(qd),
         "coulomb_pos": pos,
         "coulomb_neg": -neg,
-        "viscous_pos": pos * qd,
-        "viscous_neg": neg * qd,
+        "viscous_pos": pos * v,
+        "viscous_neg": neg * v,
     }
     if q is None:
         cols.update(grav_a=zeros, grav_b=zeros, load_friction=zeros, ripple_s=zeros, ripple_c=zeros)
@@ -91,7 +127,9 @@ def regressors(
 def predict(model: EffortModel, states: States) -> np.ndarray:
     """Evaluate the model's effort at every sample."""
     coef = model.coefficients()
-    cols = regressors(states, coef["delay"], coef["ripple_period"], coef["grav_a"], coef["grav_b"])
+    used = tuple(name for name in LINEAR if coef[name] != 0.0)
+    cols = regressors(states, coef["delay"], coef["ripple_period"], coef["grav_a"], coef["grav_b"],
+                      needed=used)
     out = np.zeros(states.n)
     for name in LINEAR:
         if coef[name] != 0.0:

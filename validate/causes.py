@@ -95,7 +95,7 @@ def parameters(cause: Cause, model: EffortModel) -> dict[str, float]:
 def signature(cause: Cause, states: States, before: np.ndarray, mask: np.ndarray,
               model: EffortModel) -> str:
     """Describe in one sentence what in the residual points at ``cause``."""
-    qd, r = states.qd[mask], before[mask]
+    qd, r = states.direction_velocity[mask], before[mask]
     eps = states.eps[mask]
     pos, neg = qd > eps, qd < -eps
     mean_pos = float(r[pos].mean()) if pos.any() else 0.0

@@ -1,5 +1,10 @@
 """Robust states (position, velocity, acceleration) from a noisy, quantised axis log.
 
+Each segment is either band-limited and decimated (conditioning.py: the same
+zero-phase low-pass on position and effort, the IDIM-LS practice), or, when its
+signal band reaches close to the log's Nyquist rate, differentiated at its own
+rate by a Savitzky-Golay filter as below.
+
 Why Savitzky-Golay: a cubic Savitzky-Golay filter differentiates with zero phase
 (a causal low-pass would delay the states and show up as a spurious time_delay),
 and it is maximally flat in its pass band, so inside the signal band the
@@ -12,20 +17,27 @@ spectrum). This adapts to encoder resolution and sample rate without a knob.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 from scipy import signal
 
-from validate.data import AxisData
 from analysis.errors import InputError
+from validate.conditioning import (Conditioning, band_limited, choose_cutoff, noise_gain, plan,
+                                   zero_phase)
+from validate.conditioning import resolution as encoder_resolution
+from validate.data import AxisData
 
 POLYORDER = 3
 MIN_SEGMENT = 21          # samples; shorter runs cannot be differentiated robustly
 GAP_FACTOR = 2.5          # a time step this much longer than its neighbours starts a segment
 MAX_DELAY_S = 0.25        # the time_delay search range is +- min(MAX_DELAY_S, MAX_DELAY_SAMPLES*dt)
 MAX_DELAY_SAMPLES = 25
+MIN_DELAY_RANGE = 0.1     # [s] and at least this on a band-limited log (its samples are short)
 DEADBAND_SIGMAS = 3.0     # |velocity| below this many noise sigmas counts as standstill
+RIPPLE_BAND_FACTOR = 1.2  # an effort band this much beyond the motion's is looked at
+PERIODIC_SHARE = 0.1      # and taken when this share of it repeats over position
 
 
 @dataclass(frozen=True)
@@ -46,6 +58,32 @@ class States:
     #: fixed + grav_a * a + grav_b * b (and ``u`` has the fixed part subtracted). The SERGIO
     #: torso sets them from its kinematics; None for the plain axis model.
     gravity_columns: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None
+    #: the velocity of the direction-dependent terms and of the masks, when not ``qd``: on a
+    #: band-limited log the less filtered one (conditioning.band_limited); ``q`` is likewise
+    qd_nl: np.ndarray | None = None
+    #: how each segment was conditioned, and which raw samples it came from
+    conditioning: tuple[Conditioning, ...] = ()
+    raw_segments: tuple[slice, ...] = ()
+    #: [s] samples this close to a reversal, start or stop are not used (default max_delay)
+    reversal_span: float | None = None
+
+    def smooth(self, x: np.ndarray) -> np.ndarray:
+        """``x`` (one value per sample) through each segment's own low-pass: what a column
+        computed from the states needs to compare with the filtered effort."""
+        if not any(c.filtered for c in self.conditioning):
+            return x
+        out = np.array(x, dtype=float, copy=True)
+        for seg, cond in zip(self.segments, self.conditioning):
+            out[seg] = cond.smooth(out[seg])
+        return out
+
+    @property
+    def inflation(self) -> float:
+        """Low-frequency over per-sample noise power of the (filtered) effort, sample-weighted."""
+        if not self.conditioning:
+            return 1.0
+        sizes = [seg.stop - seg.start for seg in self.segments]
+        return float(np.average([c.inflation for c in self.conditioning], weights=sizes))
 
     @property
     def has_position(self) -> bool:
@@ -53,9 +91,14 @@ class States:
         return self.q is not None
 
     @property
+    def direction_velocity(self) -> np.ndarray:
+        """The velocity whose sign the direction-dependent terms and the masks use."""
+        return self.qd if self.qd_nl is None else self.qd_nl
+
+    @property
     def moving(self) -> np.ndarray:
         """Samples outside the velocity deadband."""
-        return np.abs(self.qd) > self.eps
+        return np.abs(self.direction_velocity) > self.eps
 
     @property
     def usable(self) -> np.ndarray:
@@ -65,8 +108,9 @@ class States:
         anywhere within the stiction band and the sign of a velocity within the
         deadband is noise) and away from reversals (see away_from_reversals).
         """
+        span = self.max_delay if self.reversal_span is None else self.reversal_span
         return self.valid & self.moving & away_from_reversals(
-            self.t, self.qd, self.eps, self.segments, self.max_delay)
+            self.t, self.direction_velocity, self.eps, self.segments, span)
 
     @property
     def n(self) -> int:
@@ -152,50 +196,161 @@ def _smooth(x: np.ndarray, w: int, deriv: int, dt: float) -> np.ndarray:
     return signal.savgol_filter(x, w, POLYORDER, deriv=deriv, delta=dt, mode="interp")
 
 
-def estimate_states(data: AxisData) -> States:
-    """Differentiate each segment of the log and mark the samples usable for fitting."""
-    n = data.t.size
-    q = np.zeros(n) if data.q is not None else None
-    qd, qdd, eps = np.zeros(n), np.zeros(n), np.zeros(n)
-    valid = np.zeros(n, dtype=bool)
-    segments, windows = [], []
+def cutoff_of(data: AxisData) -> float:
+    """The signal band of the log [Hz]: the broadest of its segments' (conditioning.py)."""
+    best = 0.0
+    for seg in split_segments(data.t):
+        if seg.stop - seg.start < MIN_SEGMENT:
+            continue
+        dt = float(np.median(np.diff(data.t[seg])))
+        best = max(best, _segment_band(data, seg, dt))
+    return best
+
+
+def _segment_band(data: AxisData, seg: slice, dt: float) -> float:
+    """The band of one segment: the motion's (position or velocity), widened to the effort's
+    own where that reaches further and what lies beyond the motion's band repeats over
+    position (a ripple at speed, which the loop keeps out of the position). A loop's
+    reaction to encoder counts also reaches further, but is not periodic in position, and
+    letting it in would let in the counts' acceleration noise too."""
+    if data.qd is None:
+        x = data.q[seg]
+        motion = choose_cutoff(x, dt, encoder_resolution(x), 1)
+    else:
+        motion = choose_cutoff(data.qd[seg], dt, 0.0, 0)
+    if data.q is None:
+        return motion
+    effort = choose_cutoff(data.u[seg], dt, 0.0, 0)
+    if effort <= RIPPLE_BAND_FACTOR * motion or effort >= 0.4 / dt:
+        return motion
+    fs = 1.0 / dt
+    band = signal.butter(4, [motion, effort], btype="bandpass", fs=fs, output="sos")
+    beyond = signal.sosfiltfilt(band, data.u[seg])
+    return effort if periodic_share(data.q[seg], beyond) > PERIODIC_SHARE else motion
+
+
+def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
+    """The largest share of ``x``'s power that one sinusoid over position explains, at the
+    periods the spatial spectrum suggests (ripple.period_brackets): near 0 for a signal that
+    does not repeat over position."""
+    from validate.ripple import period_brackets
+    total = float(x @ x)
+    best = 0.0
+    for lo, hi in period_brackets(q, x, peaks=3):
+        for period in np.linspace(lo, hi, 15):
+            angle = 2.0 * np.pi * q / period
+            basis = np.column_stack([np.sin(angle), np.cos(angle)])
+            coef = np.linalg.lstsq(basis, x, rcond=None)[0]
+            rest = x - basis @ coef
+            best = max(best, 1.0 - float(rest @ rest) / total if total > 0 else 0.0)
+    return best
+
+
+def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
+    """Condition each segment of the log and mark the samples usable for fitting.
+
+    ``cutoff`` [Hz] fixes the band of every segment (logs whose axes must share one time
+    base, as the torso's two drives); by default each segment's own is chosen."""
+    pieces: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "u", "q", "qd", "qdd", "qd_nl", "eps",
+                                                           "valid")}
+    segments, raw_segments, windows, conds = [], [], [], []
     steps = np.diff(data.t)
     dt_all = float(np.median(steps))
     max_delay = min(MAX_DELAY_S, MAX_DELAY_SAMPLES * dt_all)
+    span = 0.0
+    filtered_any = False
+    plans = []
     for seg in split_segments(data.t):
         length = seg.stop - seg.start
         if length < MIN_SEGMENT:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
-        if data.qd is not None:
-            w = min(choose_window(data.qd[seg], dt, 1), length - (1 - length % 2))
-            raw = data.qd[seg]
-            qd[seg] = _smooth(raw, w, 0, dt)
-            qdd[seg] = _smooth(raw, w, 1, dt)
-            noise_gain = np.linalg.norm(signal.savgol_coeffs(w, POLYORDER, deriv=0))
-            sigma_raw = float(np.std(raw - qd[seg]))
-            if q is not None:
-                q[seg] = _smooth(data.q[seg], w, 0, dt)
+        band = cutoff if cutoff is not None else _segment_band(data, seg, dt)
+        plans.append((seg, dt, plan(1.0 / dt, band, length)))
+        filtered_any |= plans[-1][2].filtered
+    if filtered_any:
+        max_delay = min(MAX_DELAY_S, max(max_delay, MIN_DELAY_RANGE))
+    start = 0
+    for seg, dt, cond in plans:
+        length = seg.stop - seg.start
+        if cond.filtered:
+            out, w = _band_limited(data, seg, dt, cond)
+            span = max(span, max(cond.transient(), 3 * dt * cond.step))
         else:
-            raw = data.q[seg]
-            w = min(choose_window(raw, dt, 2), length - (1 - length % 2))
-            q[seg] = _smooth(raw, w, 0, dt)
-            qd[seg] = _smooth(raw, w, 1, dt)
-            qdd[seg] = _smooth(raw, w, 2, dt)
-            noise_gain = np.linalg.norm(signal.savgol_coeffs(w, POLYORDER, deriv=1, delta=dt))
-            sigma_raw = float(np.std(raw - q[seg]))
-        eps[seg] = DEADBAND_SIGMAS * sigma_raw * noise_gain
-        margin = max(w // 2, int(np.ceil(max_delay / dt)) + 1)
-        if length > 2 * margin:
-            valid[seg.start + margin: seg.stop - margin] = True
-        segments.append(seg)
+            out, w = _savgol(data, seg, dt)
+            span = max(span, max_delay)
+        n = out["t"].size
+        margin = max(w // 2 if not cond.filtered else 0,
+                     int(np.ceil((max_delay + cond.edge()) / (dt * cond.step))) + 1)
+        valid = np.zeros(n, dtype=bool)
+        if n > 2 * margin:
+            valid[margin: n - margin] = True
+        out["valid"] = valid
+        if out.get("qd_nl") is None:
+            out["qd_nl"] = out["qd"]
+        for key in pieces:
+            pieces[key].append(out[key] if out.get(key) is not None else np.zeros(n))
+        segments.append(slice(start, start + n))
+        raw_segments.append(seg)
         windows.append(w)
+        conds.append(cond)
+        start += n
+    valid = np.concatenate(pieces["valid"]) if segments else np.zeros(0, dtype=bool)
     if not segments or valid.sum() < 50:
         raise InputError(
             f"{data.name}: too few usable samples ({int(valid.sum())}) after splitting at time gaps "
             f"and trimming segment edges; need at least 50"
         )
+    cat = {k: np.concatenate(v) for k, v in pieces.items()}
     return States(
-        t=data.t, u=data.u, q=q, qd=qd, qdd=qdd, eps=eps, valid=valid,
-        segments=tuple(segments), windows=tuple(windows), max_delay=max_delay,
+        t=cat["t"], u=cat["u"], q=cat["q"] if data.q is not None else None, qd=cat["qd"],
+        qdd=cat["qdd"], eps=cat["eps"], valid=valid, segments=tuple(segments),
+        qd_nl=cat["qd_nl"] if filtered_any else None,
+        windows=tuple(windows), max_delay=max_delay, conditioning=tuple(conds),
+        raw_segments=tuple(raw_segments), reversal_span=span if filtered_any else None,
     )
+
+
+def _band_limited(data: AxisData, seg: slice, dt: float, cond: Conditioning
+                  ) -> tuple[dict[str, np.ndarray | None], int]:
+    velocity = data.qd is not None
+    raw = data.qd[seg] if velocity else data.q[seg]
+    out: dict[str, np.ndarray | None] = band_limited(raw, data.u[seg], dt, cond,
+                                                     "qd" if velocity else "q")
+    keep = out.pop("keep")
+    out["t"] = data.t[seg][keep]
+    fine = cond.fine_pass()
+    residue = float(np.std(raw - zero_phase(fine, raw, cond.rate / cond.accurate)))
+    if velocity:
+        if data.q is not None:
+            out["q"] = data.q[seg][keep]
+        sigma_raw, gain = residue, noise_gain(cond, dt, 0)
+    else:
+        sigma_raw = max(residue, encoder_resolution(raw) / math.sqrt(12.0))
+        gain = noise_gain(cond, dt, 1)
+    out["eps"] = np.full(keep.size, DEADBAND_SIGMAS * sigma_raw * gain)
+    return out, 0
+
+
+def _savgol(data: AxisData, seg: slice, dt: float) -> tuple[dict[str, np.ndarray | None], int]:
+    length = seg.stop - seg.start
+    out: dict[str, np.ndarray | None] = {"t": data.t[seg], "u": data.u[seg]}
+    if data.qd is not None:
+        w = min(choose_window(data.qd[seg], dt, 1), length - (1 - length % 2))
+        raw = data.qd[seg]
+        out["qd"] = _smooth(raw, w, 0, dt)
+        out["qdd"] = _smooth(raw, w, 1, dt)
+        gain = np.linalg.norm(signal.savgol_coeffs(w, POLYORDER, deriv=0))
+        sigma_raw = float(np.std(raw - out["qd"]))
+        if data.q is not None:
+            out["q"] = _smooth(data.q[seg], w, 0, dt)
+    else:
+        raw = data.q[seg]
+        w = min(choose_window(raw, dt, 2), length - (1 - length % 2))
+        out["q"] = _smooth(raw, w, 0, dt)
+        out["qd"] = _smooth(raw, w, 1, dt)
+        out["qdd"] = _smooth(raw, w, 2, dt)
+        gain = np.linalg.norm(signal.savgol_coeffs(w, POLYORDER, deriv=1, delta=dt))
+        sigma_raw = float(np.std(raw - out["q"]))
+    out["eps"] = np.full(length, DEADBAND_SIGMAS * sigma_raw * gain)
+    return out, w

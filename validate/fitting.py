@@ -44,8 +44,9 @@ def _solve_linear(
     bilinear = "load_friction" in free and ("grav_a" in free or "grav_b" in free)
     iterations = LOAD_ITERATIONS if bilinear else 1
     y = states.u[mask]
+    needed = tuple(name for name in LINEAR if name in free or coef[name] != 0.0)
     for _ in range(iterations):
-        cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask)
+        cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask, needed)
         fixed = np.zeros(y.size)
         for name in LINEAR:
             if name not in free and coef[name] != 0.0:
@@ -63,7 +64,7 @@ def _solve_linear(
             if bilinear and change <= 1e-10 * (1.0 + max(abs(s) for s in solution)):
                 break
     if bilinear:
-        cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask)
+        cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask, needed)
     predicted = np.zeros(y.size)
     for name in LINEAR:
         if coef[name] != 0.0:

@@ -17,7 +17,7 @@ from validate.derivatives import States
 from validate.fitting import Fit, fit, residual
 from validate.model import EffortModel
 from validate.selection import Selection, Step, Trial, fit_cause
-from validate.statistics import gain, noise_variance, p_value, rms, significant
+from validate.statistics import gain, p_value, rms, significant, test_variance
 
 
 def _revert(model: EffortModel, nominal: EffortModel, cause: Cause) -> EffortModel:
@@ -72,7 +72,7 @@ def _replay(states: States, sel: Selection, causes: list[Cause], final: EffortMo
         before = residual(model, states)
         rss0 = float(before[sel.fit_mask] @ before[sel.fit_mask])
         hold0 = rms(before[sel.hold_mask])
-        noise = noise_variance(before, states, sel.fit_mask)
+        noise = test_variance(before, states, sel.fit_mask)
         done.append(cause)
         start = final
         for later in causes[len(done):]:
@@ -101,7 +101,7 @@ def simplify(states: States, sel: Selection) -> Selection:
         changed = False
         final = residual(extended, states)
         rss_full = float(final[sel.fit_mask] @ final[sel.fit_mask])
-        noise = noise_variance(final, states, sel.fit_mask)
+        noise = test_variance(final, states, sel.fit_mask)
         current = Selection(sel.nominal, extended, sel.steps, sel.fit_mask, sel.hold_mask)
         for i, cause in enumerate(causes):
             if any(set(cause.absorbs) & set(c.frees) for c in causes[:i]):

@@ -21,7 +21,7 @@ from validate.derivatives import States
 from validate.fitting import Fit, fit, novelty, residual
 from validate.model import LINEAR, EffortModel
 from validate.ripple import period_brackets
-from validate.statistics import (ALPHA, MIN_GAIN, gain, noise_variance, p_value, rms,
+from validate.statistics import (ALPHA, MIN_GAIN, gain, p_value, rms, test_variance,
                                  significant)
 
 BLOCKS = 8                # blocks per segment for the fit / held-out split
@@ -105,7 +105,7 @@ def _trials(states: States, model: EffortModel, free: frozenset[str], found: set
     before = residual(model, states)
     rss0 = float(before[fit_mask] @ before[fit_mask])
     hold0 = rms(before[hold_mask])
-    noise = noise_variance(before, states, fit_mask)
+    noise = test_variance(before, states, fit_mask)
     trials = []
     for cause in CAUSES:
         reason = unavailable(cause, states, model, found)
@@ -160,7 +160,7 @@ def select(states: States, nominal: EffortModel, fit_mask: np.ndarray,
     for _ in range(len(CAUSES)):
         before = residual(model, states)
         rss0 = float(before[fit_mask] @ before[fit_mask])
-        noise = noise_variance(before, states, fit_mask)
+        noise = test_variance(before, states, fit_mask)
         trials = _trials(states, model, free, found, fit_mask, hold_mask, not_tried)
         best, rejected = _choose(trials, noise)
         if best is None:

@@ -20,21 +20,35 @@ def rms(x: np.ndarray) -> float:
 
 
 def noise_variance(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
-    """Estimate the white-noise variance of a residual from its second differences.
+    """Estimate the per-sample variance of the effort noise in a residual from its second
+    differences.
 
     The second difference of white noise has variance 6*sigma^2, while a slowly
     varying structure (an effect still unmodelled) hardly contributes, so this
-    estimate does not grow with what remains to be explained.
+    estimate does not grow with what remains to be explained. On a band-limited
+    log the noise went through the effort's filter and decimation; the ratio for
+    white noise through that chain (conditioning.Conditioning.d2_gain) takes the 6's
+    place, and the result is the filtered noise's variance per sample.
     """
-    total, count = 0.0, 0
-    for seg in states.segments:
+    total, expected, variance = 0.0, 0.0, 0.0
+    conds = states.conditioning or (None,) * len(states.segments)
+    for seg, cond in zip(states.segments, conds):
         r = residual[seg]
         m = mask[seg]
         both = m[2:] & m[1:-1] & m[:-2]
         d2 = (r[2:] - 2.0 * r[1:-1] + r[:-2])[both]
+        gain = cond.d2_gain if cond is not None else 6.0
         total += float(d2 @ d2)
-        count += int(d2.size)
-    return total / (6.0 * count) if count else 0.0
+        expected += gain * d2.size
+        variance += (cond.variance_gain if cond is not None else 1.0) * gain * d2.size
+    return total / expected * (variance / expected) if expected else 0.0
+
+
+def test_variance(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
+    """The noise level the significance tests use: per-sample variance times the filtered
+    noise's low-frequency excess (States.inflation; 1 for white noise). A slowly varying
+    column fitted to band-limited noise picks up its low-frequency power, not its variance."""
+    return noise_variance(residual, states, mask) * states.inflation
 
 
 def p_value(rss_before: float, rss_after: float, dof: int, noise_var: float) -> float:

@@ -21,7 +21,7 @@ import numpy as np
 
 from validate.axis import check_excitation, diagnose_states
 from validate.data import AxisData
-from validate.derivatives import States, estimate_states
+from validate.derivatives import States, cutoff_of, estimate_states
 from analysis.errors import InputError
 from validate.model import EffortModel
 from sergio.diagnose.log import (BUS_PERIOD, Actuators, Log, frame_loss_finding,
@@ -118,13 +118,13 @@ def trunk_gravity(model: EffortModel) -> tuple[float, float]:
 
 
 def joint_states(torso: TorsoLog) -> dict[str, States]:
-    """Differentiated states per joint (spindle length as q, motor torque as u)."""
-    out = {}
-    for i, joint in enumerate(JOINTS):
-        data = AxisData(t=torso.log.t, u=torso.torques[:, i], q=torso.spindles[:, i],
-                        name=f"{torso.log.name} ({joint})")
-        out[joint] = estimate_states(data)
-    return out
+    """Differentiated states per joint (spindle length as q, motor torque as u), on one time
+    base: both joints get the broader of their two signal bands (the legs' gravity load
+    depends on the trunk's position)."""
+    data = {joint: AxisData(t=torso.log.t, u=torso.torques[:, i], q=torso.spindles[:, i],
+                            name=f"{torso.log.name} ({joint})") for i, joint in enumerate(JOINTS)}
+    band = max(cutoff_of(d) for d in data.values())
+    return {joint: estimate_states(d, band) for joint, d in data.items()}
 
 
 def with_gravity(states: States, joint: str, basis: dict[str, np.ndarray],
@@ -138,7 +138,9 @@ def with_gravity(states: States, joint: str, basis: dict[str, np.ndarray],
         fixed = (basis["fixed"][:, i] + p3 * math.cos(offset) * basis["P3c"][:, i]
                  + p3 * math.sin(offset) * basis["P3s"][:, i])
         col_a, col_b = basis["P1"][:, i], basis["P2"][:, i]
-    return replace(states, u=states.u - fixed, gravity_columns=(fixed, col_a, col_b))
+    # on a band-limited log the effort is filtered: so is the part of it taken out here (the
+    # columns themselves get the filter where they are used, basis.regressors)
+    return replace(states, u=states.u - states.smooth(fixed), gravity_columns=(fixed, col_a, col_b))
 
 
 def _smoothed(states: dict[str, States]) -> np.ndarray:
@@ -180,7 +182,7 @@ def diagnose_torso(torso: TorsoLog, plant: Any, chain: Actuators,
         if other is not None:
             v = with_gravity(other[0][joint], joint, other[1], trunk_pq)
         report, selection, _ = diagnose_states(s, nominal, v, frozenset(), name)
-        speed = float(np.median(np.abs(s.qd[s.usable]))) if s.usable.any() else 0.0
+        speed = float(np.median(np.abs(s.direction_velocity[s.usable]))) if s.usable.any() else 0.0
         joints[joint] = {"nominal_model": nominal, "report": report, "selection": selection,
                          "speed": speed}
         extended[joint] = selection.extended
