@@ -2,20 +2,23 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from validate.basis import predict
-from validate.causes import parameters, signature
+from validate.causes import BY_NAME, parameters, signature
 from validate.data import AxisData
 from validate.derivatives import States, estimate_states
 from analysis.errors import InputError
 from validate.fitting import residual
 from validate.model import EffortModel
-from validate.pruning import simplify
-from validate.selection import Selection, select, split_masks
-from validate.statistics import STRUCTURE_RATIO, noise_variance, rms, structure_ratio
+from validate.pruning import _free_of, simplify, swap_better
+from validate.selection import Selection, full_model_noise, select, split_masks
+from validate.separability import mass_or_amplitude, offset_split, swaps
+from validate.statistics import STRUCTURE_RATIO, noise_variance, rms, structure_ratio, test_variance
+from validate.uncertainty import Covariance, covariance, interval, parameter_errors
 
 MIN_MOVING_SHARE = 0.05       # of the usable samples
 MIN_DIRECTION_SHARE = 0.05    # of the moving samples, for each direction
@@ -57,7 +60,56 @@ def prepare_states(data: AxisData, model: EffortModel) -> States:
     return states
 
 
-def _findings(selection: Selection, states: States) -> list[dict[str, Any]]:
+def _parts(model: EffortModel, nominal: EffortModel, cov: Covariance) -> dict[str, list[float]]:
+    """Per-direction friction's change split into what the simpler causes would be: a Coulomb
+    and a viscous change both ways, and the two directions' differences ([value, error])."""
+    def total(m: EffortModel, side: str, kind: str) -> float:
+        return getattr(m, kind) + getattr(m, f"{kind}_{side}")
+    change = {f"{kind}_{side}": total(model, side, kind) - total(nominal, side, kind)
+              for kind in ("coulomb", "viscous") for side in ("pos", "neg")}
+    out = {}
+    for kind in ("coulomb", "viscous"):
+        p, n = change[f"{kind}_pos"], change[f"{kind}_neg"]
+        both = {f"{kind}_pos": 0.5, f"{kind}_neg": 0.5}
+        diff = {f"{kind}_pos": 0.5, f"{kind}_neg": -0.5}
+        out[f"{kind}_change"] = [0.5 * (p + n), cov.of(both)]
+        out[f"{kind}_direction_difference"] = [0.5 * (p - n), cov.of(diff)]
+    return out
+
+
+_CONTAINED = {"coulomb_change": "coulomb_friction", "viscous_change": "viscous_friction",
+              "coulomb_direction_difference": "offset"}
+SIGNIFICANT_SIGMAS = 3.0
+
+
+def _honesty(finding: dict[str, Any], cause_name: str, model: EffortModel, selection: Selection,
+             cov: Covariance, swapped: dict[str, dict[str, float]], extra: dict[str, Any]) -> None:
+    """Add the uncertainty fields and what the data cannot tell apart to one finding."""
+    cause = BY_NAME[cause_name]
+    errors = parameter_errors(cause.reports, model, cov)
+    finding["uncertainty"] = errors
+    finding["ci95"] = {k: interval(finding["parameters"][k], e) for k, e in errors.items()}
+    evidence = finding["evidence"]
+    alike = swapped.get(cause_name, {})
+    evidence["not_separable_from"] = sorted(alike)
+    if alike:
+        evidence["separability"] = {
+            name: f"not separable from this data: {name} in its place explains it as well "
+                  f"(rms {value:.4g} against {finding['rms_after']:.4g})"
+            for name, value in sorted(alike.items())}
+    if cause_name == "asymmetric_friction":
+        parts = _parts(model, selection.nominal, cov)
+        evidence["parts"] = parts
+        evidence["contains"] = [_CONTAINED[k] for k, (v, e) in parts.items()
+                                if k in _CONTAINED and e > 0 and abs(v) > SIGNIFICANT_SIGMAS * e]
+    if cause_name == "gravity_error" and extra.get("mass_or_amplitude"):
+        evidence["mass_or_amplitude"] = extra["mass_or_amplitude"]
+    if cause_name in ("offset", "asymmetric_friction") and extra.get("offset_split"):
+        evidence["offset_split"] = extra["offset_split"]
+
+
+def _findings(selection: Selection, states: States, cov: Covariance,
+              swapped: dict[str, dict[str, float]], extra: dict[str, Any]) -> list[dict[str, Any]]:
     out = []
     for i, step in enumerate(selection.steps):
         trial = step.trial
@@ -78,13 +130,16 @@ def _findings(selection: Selection, states: States) -> list[dict[str, Any]]:
             evidence["absorbed_by"] = absorbed_by
         if step.replaces:
             evidence["replaces"] = step.replaces
-        out.append({
+        finding = {
             "cause": trial.cause.name,
             "parameters": parameters(trial.cause, source),
             "rms_after": float(np.sqrt(trial.rss / selection.fit_mask.sum())),
             "gain": trial.gain,
             "evidence": evidence,
-        })
+        }
+        if not absorbed_by:
+            _honesty(finding, trial.cause.name, source, selection, cov, swapped, extra)
+        out.append(finding)
     return out
 
 
@@ -117,10 +172,28 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
                     ) -> tuple[dict[str, Any], Selection, States]:
     """Diagnose already differentiated (and checked) states; the SERGIO modes enter here."""
     fit_mask, hold_mask = split_masks(states)
+    if any(c.filtered for c in states.conditioning):
+        states = replace(states, test_noise=full_model_noise(states, nominal, fit_mask))
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
+    for _ in range(3):
+        # a simpler set can leave room for a cause the richer one had soaked up, and a
+        # finding can stand for another that explains the data better: look again
+        swapped_set = swap_better(states, selection)
+        if swapped_set is not None:
+            selection = simplify(states, swapped_set)
+        more = select(states, nominal, fit_mask, hold_mask, start=selection)
+        if len(more.steps) == len(selection.steps) and swapped_set is None:
+            break
+        selection = simplify(states, more)
     before = residual(nominal, states)
     after = residual(selection.extended, states)
     ratio = structure_ratio(after, states, fit_mask)
+    free = _free_of([step.trial.cause for step in selection.steps])
+    cov = covariance(states, selection.extended, free, fit_mask, test_variance(after, states, fit_mask))
+    swapped = swaps(states, selection) if selection.steps else {}
+    extra: dict[str, Any] = {"mass_or_amplitude": mass_or_amplitude(states, selection)}
+    if {"offset", "asymmetric_friction"} & {step.trial.cause.name for step in selection.steps}:
+        extra["offset_split"] = offset_split(states, selection)
     report = {
         "data": {
             "name": name,
@@ -135,7 +208,7 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
             "rms": rms(before[fit_mask]),
             "relative_error": rms(before[fit_mask]) / max(rms(states.u[fit_mask]), 1e-300),
         },
-        "findings": _findings(selection, states),
+        "findings": _findings(selection, states, cov, swapped, extra),
         "extended_model": selection.extended.to_mapping(keep=keep_keys),
         "validation": _validation(selection, states, validate_states),
         "unexplained": bool(ratio > STRUCTURE_RATIO),

@@ -18,6 +18,13 @@ def shifted(states: States, delay: float, mask: np.ndarray | None = None
     a cubic spline (a straight line between samples would cut the top of the band by a
     few per cent, which an inertia error then makes up for)."""
     series = [states.q, states.qd, states.qdd, states.direction_velocity]
+    if mask is None and delay != 0.0:
+        memo = states.splines.get("shifted")
+        if memo is not None and memo[0] == delay:
+            return memo[1]
+        out = shifted(states, delay, np.ones(states.n, dtype=bool))
+        states.splines["shifted"] = (delay, out)     # the fits ask for one delay many times
+        return out
     if delay == 0.0:
         if mask is None:
             return tuple(series)  # type: ignore[return-value]
@@ -29,18 +36,24 @@ def shifted(states: States, delay: float, mask: np.ndarray | None = None
     for seg, lo, hi in zip(states.segments, bounds[:-1], bounds[1:]):
         if hi <= lo:
             continue
-        ts = states.t[seg]
         at = states.t[chosen[lo:hi]] + delay
         for target, x in zip(out, series):
             if target is not None:
-                target[lo:hi] = _interpolate(ts, x[seg], at, smooth)
+                target[lo:hi] = _interpolate(states, x, seg, at, smooth)
     return tuple(out)  # type: ignore[return-value]
 
 
-def _interpolate(ts: np.ndarray, x: np.ndarray, at: np.ndarray, smooth: bool) -> np.ndarray:
+def _interpolate(states: States, x: np.ndarray, seg: slice, at: np.ndarray, smooth: bool
+                 ) -> np.ndarray:
+    ts = states.t[seg]
     if not smooth or ts.size < 4:
-        return np.interp(at, ts, x)
-    return CubicSpline(ts, x, extrapolate=False)(np.clip(at, ts[0], ts[-1]))
+        return np.interp(at, ts, x[seg])
+    key = (id(x), seg.start, seg.stop)
+    entry = states.splines.get(key)
+    if entry is None or entry[0] is not x:
+        entry = (x, CubicSpline(ts, x[seg], extrapolate=False))   # x kept: its id stays its own
+        states.splines[key] = entry
+    return entry[1](np.clip(at, ts[0], ts[-1]))
 
 
 def _gravity_at(states: States, delay: float, mask: np.ndarray | None
@@ -57,7 +70,7 @@ def _gravity_at(states: States, delay: float, mask: np.ndarray | None
         if hi > lo:
             at = states.t[chosen[lo:hi]] + delay
             for target, column in zip(out, columns):
-                target[lo:hi] = _interpolate(states.t[seg], column[seg], at, smooth)
+                target[lo:hi] = _interpolate(states, column, seg, at, smooth)
     return out
 
 

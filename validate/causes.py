@@ -47,6 +47,12 @@ CAUSES: tuple[Cause, ...] = (
 
 BY_NAME: dict[str, Cause] = {cause.name: cause for cause in CAUSES}
 
+#: Causes a richer one contains: per-direction friction is, while moving, a Coulomb change,
+#: a viscous change and an offset (its Coulomb levels' difference) at once.
+NESTED: dict[str, tuple[str, ...]] = {
+    "asymmetric_friction": ("coulomb_friction", "viscous_friction", "offset"),
+}
+
 _FIELD = {"gravity.amplitude": "gravity_amplitude", "gravity.phase": "gravity_phase",
           "ripple.amplitude": "ripple_amplitude", "ripple.period": "ripple_period",
           "ripple.phase": "ripple_phase"}

@@ -39,6 +39,7 @@ SIGNAL_TO_FLOOR = 100.0   # spectrum bins this far above the noise floor are the
 VELOCITY_SHARE = 0.9999   # the band holds this share of the motion's velocity power
 BAND_MARGIN = 1.5         # the cut-off is this many times the band's top
 MIN_SAMPLES = 1500        # decimate no further than to this many samples per segment
+TRANSIENT_PERIODS = 0.8   # reversals are kept clear of by this many periods of the cut-off
 MIN_STEP = 2              # below this decimation the log is already band-limited enough
 ACCURATE = 4.0            # the nonlinear columns' states are filtered at this times the cut-off
 
@@ -52,6 +53,7 @@ class Conditioning:
     step: int = 1                     # decimation factor
     offset: int = 0                   # first raw sample kept
     accurate: float | None = None     # [Hz] cut-off of the states of the nonlinear columns
+    motion_top: float | None = None   # [Hz] top of the motion's band (the cut-off's reason)
     #: E[second difference^2] / sigma^2 and the per-sample variance / sigma^2 of white raw
     #: noise of variance sigma^2 after the filter and decimation (1 and 6 without a filter)
     d2_gain: float = 6.0
@@ -101,7 +103,7 @@ class Conditioning:
     def transient(self) -> float:
         """[s] how long after a step the filtered step is within 0.1 % of it: reversals
         are kept this far clear."""
-        return 0.8 / self.cutoff if self.filtered else 0.0
+        return TRANSIENT_PERIODS / self.cutoff if self.filtered else 0.0
 
     def edge(self) -> float:
         """[s] how far from a segment's ends the filtered signals are trusted (the start-up
@@ -160,19 +162,22 @@ def _impulse(sos: np.ndarray, length: int) -> np.ndarray:
     return signal.sosfiltfilt(sos, delta)
 
 
-def plan(rate: float, cutoff: float, samples: int) -> Conditioning:
+def plan(rate: float, cutoff: float, samples: int, motion_top: float | None = None
+         ) -> Conditioning:
     """The conditioning of a segment of ``samples`` at ``rate`` with band ``cutoff``;
-    unfiltered when the rate is less than MIN_STEP * OVERSAMPLE times the band."""
+    unfiltered when the rate is less than MIN_STEP * OVERSAMPLE times the band.
+    ``motion_top`` is where the motion's band ends (default cutoff / BAND_MARGIN)."""
+    top = cutoff / BAND_MARGIN if motion_top is None else min(motion_top, cutoff / BAND_MARGIN)
     if rate < MIN_STEP * OVERSAMPLE * cutoff:
         return Conditioning(rate=rate)
     step = max(1, int(min(rate // (OVERSAMPLE * cutoff), samples // MIN_SAMPLES)))
     accurate = min(ACCURATE * cutoff, rate / 4.0, 0.45 * rate / step)
-    base = Conditioning(rate=rate, cutoff=cutoff, step=step, accurate=accurate)
+    base = Conditioning(rate=rate, cutoff=cutoff, step=step, accurate=accurate, motion_top=top)
     length = int(min(2 ** 16, max(64, 40 * rate / cutoff)))
     h = _impulse(base.low_pass(), length)
     # autocorrelation of filtered white noise at lags 0, step, 2 step
     r = [float(h[: h.size - k] @ h[k:]) for k in (0, step, 2 * step)]
-    return Conditioning(rate=rate, cutoff=cutoff, step=step, accurate=accurate,
+    return Conditioning(rate=rate, cutoff=cutoff, step=step, accurate=accurate, motion_top=top,
                         d2_gain=6.0 * r[0] - 8.0 * r[1] + 2.0 * r[2], variance_gain=r[0])
 
 
@@ -220,3 +225,29 @@ def conditioned_like(states, x: np.ndarray) -> np.ndarray:
     conditioned its effort: e.g. the effort noise of a simulated log, to compare with."""
     return np.concatenate([condition_like(c, x[raw]) for c, raw in
                            zip(states.conditioning, states.raw_segments)])
+
+
+def white_level(cond: Conditioning, residual: np.ndarray, usable: np.ndarray) -> tuple[float, int]:
+    """The raw white-noise variance behind a band-limited segment's residual, and how many
+    samples it rests on.
+
+    Inside the band, noise and an unmodelled effect share every frequency, so second
+    differences no longer tell them apart. Above the motion's band and up to a little
+    beyond the cut-off the residual is noise (an effect lives where the motion does): its
+    Welch spectrum there, divided by the filter's known power response, is the raw level.
+    Noise that rises with frequency (a count's acceleration) makes it high: cautious."""
+    fs = cond.rate / cond.step
+    x = np.where(usable, residual, 0.0)
+    share = float(np.mean(usable))
+    lo = 1.3 * cond.motion_top
+    hi = min(1.5 * cond.cutoff, 0.45 * fs)
+    if share <= 0.0 or hi <= lo:
+        return 0.0, 0
+    nper = int(min(x.size, 2 ** math.ceil(math.log2(max(16.0, 8.0 * fs / cond.motion_top)))))
+    f, psd = signal.welch(x - x[usable].mean(), fs=fs, nperseg=nper)
+    band = (f >= lo) & (f <= hi)
+    if not band.any():
+        return 0.0, 0
+    _, h = signal.sosfreqz(cond.low_pass(), worN=f[band], fs=cond.rate)
+    per_raw = 2.0 / cond.rate * np.abs(h) ** 4       # zero phase: |H|^2 in amplitude
+    return float(np.mean(psd[band] / per_raw) / share), int(usable.sum())

@@ -18,13 +18,15 @@ spectrum). This adapts to encoder resolution and sample rate without a knob.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from scipy import signal
 
 from analysis.errors import InputError
-from validate.conditioning import (Conditioning, band_limited, choose_cutoff, noise_gain, plan,
+from validate.conditioning import (BAND_MARGIN, TRANSIENT_PERIODS, Conditioning, band_limited,
+                                   choose_cutoff,
+                                   noise_gain, plan,
                                    zero_phase)
 from validate.conditioning import resolution as encoder_resolution
 from validate.data import AxisData
@@ -38,6 +40,7 @@ MIN_DELAY_RANGE = 0.1     # [s] and at least this on a band-limited log (its sam
 DEADBAND_SIGMAS = 3.0     # |velocity| below this many noise sigmas counts as standstill
 RIPPLE_BAND_FACTOR = 1.2  # an effort band this much beyond the motion's is looked at
 PERIODIC_SHARE = 0.1      # and taken when this share of it repeats over position
+REVERSAL_BUDGET = 0.4     # the share of a log the reversals' neighbourhoods may take
 
 
 @dataclass(frozen=True)
@@ -66,6 +69,12 @@ class States:
     raw_segments: tuple[slice, ...] = ()
     #: [s] samples this close to a reversal, start or stop are not used (default max_delay)
     reversal_span: float | None = None
+    #: the noise level of the significance tests when fixed for the whole diagnosis (on a
+    #: band-limited log: from the residual of the richest model, selection.full_model_noise);
+    #: None: estimated from each residual tested (second differences)
+    test_noise: float | None = None
+    #: interpolants of the state series, built once (basis.shifted); not part of the value
+    splines: dict = field(default_factory=dict, compare=False, repr=False)
 
     def smooth(self, x: np.ndarray) -> np.ndarray:
         """``x`` (one value per sample) through each segment's own low-pass: what a column
@@ -203,30 +212,54 @@ def cutoff_of(data: AxisData) -> float:
         if seg.stop - seg.start < MIN_SEGMENT:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
-        best = max(best, _segment_band(data, seg, dt))
+        best = max(best, _segment_band(data, seg, dt)[0])
     return best
 
 
-def _segment_band(data: AxisData, seg: slice, dt: float) -> float:
+def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
     """The band of one segment: the motion's (position or velocity), widened to the effort's
     own where that reaches further and what lies beyond the motion's band repeats over
     position (a ripple at speed, which the loop keeps out of the position). A loop's
     reaction to encoder counts also reaches further, but is not periodic in position, and
-    letting it in would let in the counts' acceleration noise too."""
+    letting it in would let in the counts' acceleration noise too. Returns the cut-off and
+    the top of the motion's own band."""
     if data.qd is None:
         x = data.q[seg]
         motion = choose_cutoff(x, dt, encoder_resolution(x), 1)
     else:
         motion = choose_cutoff(data.qd[seg], dt, 0.0, 0)
+    top = motion / BAND_MARGIN
+    motion = max(motion, _reversal_band(data, seg, dt, motion))
     if data.q is None:
-        return motion
+        return motion, top
     effort = choose_cutoff(data.u[seg], dt, 0.0, 0)
     if effort <= RIPPLE_BAND_FACTOR * motion or effort >= 0.4 / dt:
-        return motion
+        return motion, top
     fs = 1.0 / dt
     band = signal.butter(4, [motion, effort], btype="bandpass", fs=fs, output="sos")
     beyond = signal.sosfiltfilt(band, data.u[seg])
-    return effort if periodic_share(data.q[seg], beyond) > PERIODIC_SHARE else motion
+    return (effort if periodic_share(data.q[seg], beyond) > PERIODIC_SHARE else motion), top
+
+
+def _reversal_band(data: AxisData, seg: slice, dt: float, band: float) -> float:
+    """The cut-off below which the samples near reversals, starts and stops (kept clear of
+    by the filter's settling time, conditioning.transient) would take more than
+    REVERSAL_BUDGET of the log: a slow filter on a motion that often reverses leaves nothing."""
+    x = data.qd[seg] if data.qd is not None else np.gradient(data.q[seg], dt)
+    smooth = signal.sosfiltfilt(signal.bessel(2, min(band, 0.2 / dt), fs=1.0 / dt, output="sos",
+                                              norm="mag"), x)
+    level = 0.02 * float(np.max(np.abs(smooth))) if smooth.size else 0.0
+    state = np.sign(smooth) * (np.abs(smooth) > level)
+    moving = state[state != 0]
+    changes = int(np.sum(moving[1:] != moving[:-1]))          # reversals
+    still = np.concatenate([[0], (state == 0).astype(int), [0]])
+    starts, ends = np.nonzero(np.diff(still) == 1)[0], np.nonzero(np.diff(still) == -1)[0]
+    changes += int(np.sum((ends - starts) * dt > 0.1))         # stops that last
+    duration = float(data.t[seg][-1] - data.t[seg][0])
+    if duration <= 0.0 or changes == 0:
+        return 0.0
+    # each change costs 2 * TRANSIENT_PERIODS / cutoff seconds
+    return 2.0 * TRANSIENT_PERIODS * changes / (REVERSAL_BUDGET * duration)
 
 
 def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
@@ -265,8 +298,8 @@ def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
         if length < MIN_SEGMENT:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
-        band = cutoff if cutoff is not None else _segment_band(data, seg, dt)
-        plans.append((seg, dt, plan(1.0 / dt, band, length)))
+        band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt)
+        plans.append((seg, dt, plan(1.0 / dt, band, length, top)))
         filtered_any |= plans[-1][2].filtered
     if filtered_any:
         max_delay = min(MAX_DELAY_S, max(max_delay, MIN_DELAY_RANGE))

@@ -45,8 +45,11 @@ def _solve_linear(
     iterations = LOAD_ITERATIONS if bilinear else 1
     y = states.u[mask]
     needed = tuple(name for name in LINEAR if name in free or coef[name] != 0.0)
-    for _ in range(iterations):
-        cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask, needed)
+    cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask, needed)
+    for k in range(iterations):
+        if k:   # only the load column depends on the gravity just solved for
+            cols["load_friction"] = regressors(states, delay, period, coef["grav_a"], coef["grav_b"],
+                                               mask, ("load_friction",))["load_friction"]
         fixed = np.zeros(y.size)
         for name in LINEAR:
             if name not in free and coef[name] != 0.0:
@@ -61,10 +64,11 @@ def _solve_linear(
                 solution[usable] = _least_squares(scaled, y - fixed) / scale[usable]
             change = max(abs(solution[i] - coef[name]) for i, name in enumerate(free))
             coef.update(zip(free, solution))
-            if bilinear and change <= 1e-10 * (1.0 + max(abs(s) for s in solution)):
+            if bilinear and change <= 1e-7 * (1.0 + max(abs(s) for s in solution)):
                 break
     if bilinear:
-        cols = regressors(states, delay, period, coef["grav_a"], coef["grav_b"], mask, needed)
+        cols["load_friction"] = regressors(states, delay, period, coef["grav_a"], coef["grav_b"],
+                                           mask, ("load_friction",))["load_friction"]
     predicted = np.zeros(y.size)
     for name in LINEAR:
         if coef[name] != 0.0:

@@ -10,9 +10,11 @@ their order so that every reported rms and gain belongs to the final causes.
 
 from __future__ import annotations
 
+from itertools import combinations
+
 import numpy as np
 
-from validate.causes import CAUSES, Cause, added_parameters, unavailable
+from validate.causes import BY_NAME, CAUSES, NESTED, Cause, added_parameters, unavailable
 from validate.derivatives import States
 from validate.fitting import Fit, fit, residual
 from validate.model import EffortModel
@@ -62,6 +64,18 @@ def _variants(states: States, sel: Selection, causes: list[Cause], i: int):
         result = fit_cause(cand, states, removed.model, _free_of(others), sel.fit_mask, before)
         if result is not None:
             yield others[:i] + [cand] + others[i:], result
+    # a rich cause may stand for several simpler ones it contains (per-direction friction for
+    # a Coulomb and a viscous change): try those together
+    parts = [BY_NAME[n] for n in NESTED.get(causes[i].name, ()) if n not in names]
+    for size in range(2, len(parts) + 1):
+        for combo in combinations(parts, size):
+            if _dof(list(combo)) >= _dof([causes[i]]):
+                continue
+            taken = {c.name for c in others}
+            if any(unavailable(c, states, removed.model, taken) is not None for c in combo):
+                continue
+            variant = others[:i] + list(combo) + others[i:]
+            yield variant, _refit(states, removed.model, variant, sel.fit_mask)
 
 
 def _replay(states: States, sel: Selection, causes: list[Cause], final: EffortModel,
@@ -125,3 +139,42 @@ def simplify(states: States, sel: Selection) -> Selection:
     return Selection(sel.nominal, steps[-1].trial.model if steps else sel.nominal, steps,
                      sel.fit_mask, sel.hold_mask, sel.not_tried)
 
+
+
+def swap_better(states: States, sel: Selection) -> Selection | None:
+    """The findings with one of them swapped for another cause that explains the data
+    significantly better (a richer or an equally rich one: a centre-of-mass angle that an
+    offset had stood for over a small range of positions), or None if no swap does."""
+    causes = [step.trial.cause for step in sel.steps]
+    if not causes:
+        return None
+    final = residual(sel.extended, states)
+    rss_full = float(final[sel.fit_mask] @ final[sel.fit_mask])
+    noise = test_variance(final, states, sel.fit_mask)
+    names = {c.name for c in causes}
+    best: tuple[list[Cause], Fit] | None = None
+    for i, cause in enumerate(causes):
+        if any(set(cause.absorbs) & set(c.frees) for c in causes[:i]):
+            continue
+        others = causes[:i] + causes[i + 1:]
+        base = _refit(states, _revert(sel.extended, sel.nominal, cause), others, sel.fit_mask)
+        before = residual(base.model, states)
+        for cand in CAUSES:
+            if cand.name in names:
+                continue
+            if unavailable(cand, states, base.model, {c.name for c in others}) is not None:
+                continue
+            alt = fit_cause(cand, states, base.model, _free_of(others), sel.fit_mask, before)
+            if alt is None:
+                continue
+            extra = _dof(others + [cand]) - _dof(causes)
+            if significant(rss_full, alt.rss, max(extra, 1), noise) and (
+                    best is None or alt.rss < best[1].rss):
+                best = (others[:i] + [cand] + others[i:], alt)
+    if best is None:
+        return None
+    variant, result = best
+    old_steps = {step.trial.cause.name: step for step in sel.steps}
+    steps = _replay(states, sel, variant, result.model, old_steps, {})
+    return Selection(sel.nominal, steps[-1].trial.model, steps, sel.fit_mask, sel.hold_mask,
+                     sel.not_tried)

@@ -1,8 +1,9 @@
 """Was a hidden effect found? The hit criteria of the benchmark and the tests.
 
-A hidden cause is *named* when a finding has its name, or when a finding of
-a cause it cannot be told from on that data (the report's
-``not_separable_from``) stands for it. It is *sized* when the correction the
+A hidden cause is *named* when a finding has its name, when a richer finding
+contains it (per-direction friction's significant Coulomb or viscous change
+both ways, the report's ``contains``), or when a finding of a cause it cannot
+be told from on that data (``not_separable_from``) stands for it. It is *sized* when the correction the
 tool made (its total minus the nominal value) is within 20 % of the true
 correction; gravity phase within 0.02 rad, ripple phase within 0.2 rad,
 delay within 2 samples. Friction that depends on the direction (Coulomb,
@@ -57,9 +58,10 @@ def _finding_for(report: Mapping[str, Any], cause: str) -> dict[str, Any] | None
     for finding in report["findings"]:
         if finding["cause"] == cause:
             return finding
-    for finding in report["findings"]:
-        if cause in finding.get("evidence", {}).get("not_separable_from", ()):
-            return finding
+    for key in ("contains", "not_separable_from"):
+        for finding in report["findings"]:
+            if cause in finding.get("evidence", {}).get(key, ()):
+                return finding
     return None
 
 

@@ -16,13 +16,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from validate.causes import CAUSES, Cause, added_parameters, prepare, unavailable
+from validate.causes import BY_NAME, CAUSES, Cause, added_parameters, prepare, unavailable
 from validate.derivatives import States
 from validate.fitting import Fit, fit, novelty, residual
 from validate.model import LINEAR, EffortModel
 from validate.ripple import period_brackets
-from validate.statistics import (ALPHA, MIN_GAIN, gain, p_value, rms, test_variance,
-                                 significant)
+from validate.statistics import (ALPHA, MIN_GAIN, gain, p_value, residual_noise, rms,
+                                 significant, test_variance)
 
 BLOCKS = 8                # blocks per segment for the fit / held-out split
 HELD_OUT = (2, 5)         # which blocks are held out (a quarter, spread over the run)
@@ -152,12 +152,20 @@ def _choose(trials: list[Trial], noise: float) -> tuple[Trial | None, dict[str, 
 
 
 def select(states: States, nominal: EffortModel, fit_mask: np.ndarray,
-           hold_mask: np.ndarray) -> Selection:
-    """Add causes one after another until no candidate improves the model significantly."""
+           hold_mask: np.ndarray, start: Selection | None = None) -> Selection:
+    """Add causes one after another until no candidate improves the model significantly
+    (from the nominal model, or from the findings of ``start``)."""
     model, free, found = nominal, frozenset(), set()
     steps: list[Step] = []
     not_tried: dict[str, str] = {}
-    for _ in range(len(CAUSES)):
+    if start is not None:
+        steps = list(start.steps)
+        model = start.extended
+        for step in steps:
+            free = (free | set(step.trial.cause.frees)) - set(step.trial.cause.absorbs)
+            found.add(step.trial.cause.name)
+        not_tried = dict(start.not_tried)
+    for _ in range(len(CAUSES) - len(steps)):
         before = residual(model, states)
         rss0 = float(before[fit_mask] @ before[fit_mask])
         noise = test_variance(before, states, fit_mask)
@@ -170,3 +178,32 @@ def select(states: States, nominal: EffortModel, fit_mask: np.ndarray,
         model, free = best.model, best.free
         found.add(best.cause.name)
     return Selection(nominal, model, steps, fit_mask, hold_mask, not_tried)
+
+
+#: The order in which full_model_noise frees the causes: per-direction friction first (it
+#: takes Coulomb and viscous friction in), the ripple late (its periods come from what the
+#: others leave), then the delay (searched once, not again inside the ripple's search) and
+#: load friction (bilinear in the gravity: every trial value of the delay would iterate).
+_RICHEST_ORDER = ("asymmetric_friction", "offset", "gravity_error", "inertia_error",
+                  "position_ripple", "time_delay", "load_proportional_friction")
+
+
+def full_model_noise(states: States, nominal: EffortModel, fit_mask: np.ndarray) -> float:
+    """The test noise level from the residual of the richest model: every available cause
+    free at once. If the truth lies in the causes' span, what it leaves is noise; if not,
+    the level is high and the tests cautious."""
+    model, free, found = nominal, frozenset(), set()
+    for name in _RICHEST_ORDER:
+        cause = BY_NAME[name]
+        if unavailable(cause, states, model, found) is not None:
+            continue
+        if all(n in LINEAR for n in cause.frees):
+            old = free - set(cause.absorbs)
+            if novelty(states, prepare(cause, model), old, cause.frees, fit_mask) < MIN_NOVELTY:
+                continue
+        result = fit_cause(cause, states, model, free, fit_mask, residual(model, states))
+        if result is None:
+            continue
+        model, found = result.model, found | {name}
+        free = (free | set(cause.frees)) - set(cause.absorbs)
+    return residual_noise(residual(model, states), states, fit_mask) * states.inflation

@@ -7,6 +7,7 @@ import math
 import numpy as np
 from scipy import stats
 
+from validate.conditioning import white_level
 from validate.derivatives import States
 
 ALPHA = 1e-3          # significance level of one candidate's test
@@ -20,8 +21,17 @@ def rms(x: np.ndarray) -> float:
 
 
 def noise_variance(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
+    """The per-sample variance of the effort noise: the states' fixed level where there is
+    one (see test_variance), else estimated from ``residual`` (residual_noise)."""
+    if states.test_noise is not None:
+        return states.test_noise / states.inflation
+    return residual_noise(residual, states, mask)
+
+
+def residual_noise(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
     """Estimate the per-sample variance of the effort noise in a residual from its second
-    differences.
+    differences (on a band-limited log: from its spectrum above the motion's band,
+    conditioning.white_level).
 
     The second difference of white noise has variance 6*sigma^2, while a slowly
     varying structure (an effect still unmodelled) hardly contributes, so this
@@ -31,24 +41,43 @@ def noise_variance(residual: np.ndarray, states: States, mask: np.ndarray) -> fl
     place, and the result is the filtered noise's variance per sample.
     """
     total, expected, variance = 0.0, 0.0, 0.0
+    white, white_weight = 0.0, 0
     conds = states.conditioning or (None,) * len(states.segments)
     for seg, cond in zip(states.segments, conds):
         r = residual[seg]
         m = mask[seg]
+        if cond is not None and cond.filtered:
+            level, weight = white_level(cond, r, m)
+            white += level * cond.variance_gain * weight
+            white_weight += weight
+            continue
         both = m[2:] & m[1:-1] & m[:-2]
         d2 = (r[2:] - 2.0 * r[1:-1] + r[:-2])[both]
         gain = cond.d2_gain if cond is not None else 6.0
         total += float(d2 @ d2)
         expected += gain * d2.size
         variance += (cond.variance_gain if cond is not None else 1.0) * gain * d2.size
-    return total / expected * (variance / expected) if expected else 0.0
+    parts, weights = [], []
+    if expected:
+        parts.append(total / expected * (variance / expected))
+        weights.append(expected / 6.0)
+    if white_weight:
+        parts.append(white / white_weight)
+        weights.append(white_weight)
+    return float(np.average(parts, weights=weights)) if parts else 0.0
 
 
 def test_variance(residual: np.ndarray, states: States, mask: np.ndarray) -> float:
     """The noise level the significance tests use: per-sample variance times the filtered
     noise's low-frequency excess (States.inflation; 1 for white noise). A slowly varying
-    column fitted to band-limited noise picks up its low-frequency power, not its variance."""
-    return noise_variance(residual, states, mask) * states.inflation
+    column fitted to band-limited noise picks up its low-frequency power, not its variance.
+
+    On a band-limited log the level is fixed for the whole diagnosis (States.test_noise):
+    inside the band, noise and an unmodelled effect share every frequency, and only the
+    residual of a model that has the effects can show the noise."""
+    if states.test_noise is not None:
+        return states.test_noise
+    return residual_noise(residual, states, mask) * states.inflation
 
 
 def p_value(rss_before: float, rss_after: float, dof: int, noise_var: float) -> float:
