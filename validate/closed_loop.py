@@ -144,7 +144,9 @@ def simulate(plant: EffortModel, reference: Reference, controller: Controller, r
 
     for k in range(n):
         true_q[k], true_qd[k] = q, v
-        y = res * math.floor(q / res + enc_zero) - res * enc_zero
+        # the count truncates; its zero is set so that the reading is right on average (a
+        # homed encoder), not half a count behind
+        y = res * (math.floor(q / res + enc_zero) - enc_zero + 0.5)
         r, rd, rdd = float(reference.q[k]), float(reference.qd[k]), float(reference.qdd[k])
         if open_loop:
             u = 0.0
@@ -233,7 +235,7 @@ def simulate(plant: EffortModel, reference: Reference, controller: Controller, r
         log_u = np.concatenate([model_u[shift:], np.full(shift, model_u[-1])]) - proc_noise
         applied = log_u.copy()
         true_q, true_qd = reference.q.copy(), reference.qd.copy()
-        log_q = res * np.floor(reference.q / res + enc_zero) - res * enc_zero
+        log_q = res * (np.floor(reference.q / res + enc_zero) - enc_zero + 0.5)
     logged = log_u + meas_noise
     if rig.effort_quantum:
         logged = rig.effort_quantum * np.round(logged / rig.effort_quantum)
