@@ -10,6 +10,7 @@ import numpy as np
 from validate.basis import predict
 from validate.causes import BY_NAME, parameters, signature
 from validate.data import AxisData
+from validate.conditioning import NARROWER_BY, REVERSAL_BUDGETS, VELOCITY_SHARES
 from validate.derivatives import States, estimate_states
 from analysis.errors import InputError
 from validate.fitting import residual
@@ -22,6 +23,7 @@ from validate.uncertainty import Covariance, covariance, interval, parameter_err
 
 MIN_MOVING_SHARE = 0.05       # of the usable samples
 MIN_DIRECTION_SHARE = 0.05    # of the moving samples, for each direction
+MIN_USABLE = 50               # samples to fit on (moving, away from reversals)
 
 
 def check_excitation(states: States, name: str) -> None:
@@ -29,7 +31,7 @@ def check_excitation(states: States, name: str) -> None:
     qd, eps = states.direction_velocity[states.valid], states.eps[states.valid]
     pos, neg = int(np.sum(qd > eps)), int(np.sum(qd < -eps))
     moving = pos + neg
-    if moving < MIN_MOVING_SHARE * qd.size:
+    if moving == 0 or moving < MIN_MOVING_SHARE * qd.size:
         raise InputError(
             f"{name}: too little excitation: the axis moves in only {moving} of {qd.size} usable "
             f"samples; move it (in both directions) to tell the causes apart"
@@ -41,6 +43,11 @@ def check_excitation(states: States, name: str) -> None:
                 f"samples have {direction} velocity; move the axis in both directions to tell "
                 f"friction, offset and gravity apart"
             )
+    usable = int(np.sum(states.usable))
+    if usable < MIN_USABLE:
+        raise InputError(
+            f"{name}: too little excitation: only {usable} samples move clear of standstill and "
+            f"reversals (at least {MIN_USABLE} are needed); move the axis for longer")
 
 
 def _check_position(model: EffortModel, states: States, name: str) -> None:
@@ -53,11 +60,41 @@ def _check_position(model: EffortModel, states: States, name: str) -> None:
 
 
 def prepare_states(data: AxisData, model: EffortModel) -> States:
-    """Differentiate the log and check that it can be diagnosed with ``model``."""
+    """Condition the log and check that it can be diagnosed with ``model``.
+
+    On a band-limited log the band is chosen between the candidates of
+    conditioning.VELOCITY_SHARES (and, with the narrowest, a larger share of the log near
+    reversals, REVERSAL_BUDGETS) by what the richest model leaves (full_model_noise): the
+    least noise per square root of band (white effort noise grows with it, a coarse
+    encoder's acceleration noise much faster), a narrower band only when clearly better
+    (NARROWER_BY): it holds less of the motion. The chosen states carry that noise level."""
     states = estimate_states(data)
     _check_position(model, states, data.name)
     check_excitation(states, data.name)
-    return states
+    if not any(c.filtered for c in states.conditioning):
+        return states
+    best = None
+    bands = [(share, REVERSAL_BUDGETS[0]) for share in VELOCITY_SHARES]
+    bands.append((VELOCITY_SHARES[-1], REVERSAL_BUDGETS[-1]))
+    for share, budget in bands:
+        candidate = states if (share, budget) == bands[0] else estimate_states(
+            data, share=share, budget=budget)
+        if best is not None and candidate.conditioning == best[1].conditioning:
+            continue
+        if not any(c.filtered for c in candidate.conditioning):
+            continue
+        try:
+            check_excitation(candidate, data.name)
+        except InputError:
+            continue
+        fit_mask, _ = split_masks(candidate)
+        noise = full_model_noise(candidate, model, fit_mask)
+        band = float(np.mean([c.cutoff for c in candidate.conditioning if c.filtered]))
+        per_band = noise / candidate.inflation / band
+        candidate = replace(candidate, test_noise=noise)
+        if best is None or per_band < NARROWER_BY * best[0]:
+            best = (per_band, candidate)
+    return best[1] if best is not None else states
 
 
 def _parts(model: EffortModel, nominal: EffortModel, cov: Covariance) -> dict[str, list[float]]:
@@ -159,6 +196,14 @@ def _validation(selection: Selection, states: States, validate_states: States | 
     }
 
 
+def _conditioning(states: States) -> list[dict[str, Any]]:
+    out = []
+    for cond in dict.fromkeys(states.conditioning):
+        out.append({"rate_hz": cond.rate, "cutoff_hz": cond.cutoff, "decimation": cond.step,
+                    "motion_band_hz": cond.motion_top})
+    return out
+
+
 def diagnose_axis(data: AxisData, nominal: EffortModel, validation: AxisData | None = None,
                   keep_keys: frozenset[str] = frozenset()) -> tuple[dict[str, Any], Selection, States]:
     """Diagnose one axis log against a nominal model; return the report, selection and states."""
@@ -172,7 +217,7 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
                     ) -> tuple[dict[str, Any], Selection, States]:
     """Diagnose already differentiated (and checked) states; the SERGIO modes enter here."""
     fit_mask, hold_mask = split_masks(states)
-    if any(c.filtered for c in states.conditioning):
+    if any(c.filtered for c in states.conditioning) and states.test_noise is None:
         states = replace(states, test_noise=full_model_noise(states, nominal, fit_mask))
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
     for _ in range(3):
@@ -197,11 +242,12 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
     report = {
         "data": {
             "name": name,
-            "samples": int(states.n),
+            "samples": int(sum(s.stop - s.start for s in states.raw_segments) or states.n),
             "fit_samples": int(fit_mask.sum()),
             "holdout_samples": int(hold_mask.sum()),
             "segments": len(states.segments),
-            "savgol_windows": sorted(set(states.windows)),
+            "savgol_windows": sorted({w for w in states.windows if w > 0}),
+            "conditioning": _conditioning(states),
             "noise_rms": float(np.sqrt(noise_variance(after, states, fit_mask))),
         },
         "nominal": {

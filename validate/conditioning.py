@@ -36,11 +36,19 @@ from scipy import fft, signal
 ORDER = 6                 # Bessel order of each pass (zero phase: twice)
 OVERSAMPLE = 10           # decimated rate over the cut-off
 SIGNAL_TO_FLOOR = 100.0   # spectrum bins this far above the noise floor are the motion's
-VELOCITY_SHARE = 0.9999   # the band holds this share of the motion's velocity power
+#: the band holds this share of the motion's velocity power: the widest first, the others
+#: tried when they differ (axis.prepare_states keeps the one whose richest model leaves the
+#: least noise per unit of band: a coarse encoder's counts cost more the wider the band)
+VELOCITY_SHARES = (0.9999, 0.999, 0.99)
+#: the share of a log the reversals' neighbourhoods may take (the cut-off is raised until
+#: they take no more): the default, and the larger one tried with the narrowest band
+REVERSAL_BUDGETS = (0.4, 0.7)
+NARROWER_BY = 0.8         # a narrower band is taken when its noise per band is this much lower
 BAND_MARGIN = 1.5         # the cut-off is this many times the band's top
 MIN_SAMPLES = 1500        # decimate no further than to this many samples per segment
 TRANSIENT_PERIODS = 0.8   # reversals are kept clear of by this many periods of the cut-off
-MIN_STEP = 2              # below this decimation the log is already band-limited enough
+MIN_RATIO = 12.0          # a log whose rate is less than this times the band is not filtered
+MIN_RATIO_VELOCITY = 20.0  # (a logged velocity: nor below this; it is not quantised)
 ACCURATE = 4.0            # the nonlinear columns' states are filtered at this times the cut-off
 
 
@@ -134,9 +142,10 @@ def resolution(q: np.ndarray) -> float:
     return float(np.min(steps)) if steps.size else 0.0
 
 
-def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: int = 1) -> float:
+def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: int = 1,
+                  share_of_power: float = VELOCITY_SHARES[0]) -> float:
     """The cut-off for a segment [Hz]: BAND_MARGIN times the frequency below which
-    VELOCITY_SHARE of the motion's velocity power lies (``x`` a position, ``derivative``
+    ``share_of_power`` of the motion's velocity power lies (``x`` a position, ``derivative``
     1; or a velocity, ``derivative`` 0).
 
     The spectrum counts only where it stands SIGNAL_TO_FLOOR above its noise floor (the
@@ -152,7 +161,7 @@ def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: in
     if total <= 0.0:
         return fs / 2.0
     share = np.cumsum(power) / total
-    top = float(f[min(int(np.searchsorted(share, VELOCITY_SHARE)), f.size - 1)])
+    top = float(f[min(int(np.searchsorted(share, share_of_power)), f.size - 1)])
     return max(BAND_MARGIN * top, 4.0 * float(f[1]))
 
 
@@ -162,13 +171,14 @@ def _impulse(sos: np.ndarray, length: int) -> np.ndarray:
     return signal.sosfiltfilt(sos, delta)
 
 
-def plan(rate: float, cutoff: float, samples: int, motion_top: float | None = None
-         ) -> Conditioning:
+def plan(rate: float, cutoff: float, samples: int, motion_top: float | None = None,
+         velocity: bool = False) -> Conditioning:
     """The conditioning of a segment of ``samples`` at ``rate`` with band ``cutoff``;
-    unfiltered when the rate is less than MIN_STEP * OVERSAMPLE times the band.
-    ``motion_top`` is where the motion's band ends (default cutoff / BAND_MARGIN)."""
+    unfiltered when the rate is less than MIN_RATIO times the band (MIN_RATIO_VELOCITY for a
+    logged ``velocity``). ``motion_top`` is where the motion's band ends (default
+    cutoff / BAND_MARGIN)."""
     top = cutoff / BAND_MARGIN if motion_top is None else min(motion_top, cutoff / BAND_MARGIN)
-    if rate < MIN_STEP * OVERSAMPLE * cutoff:
+    if rate < (MIN_RATIO_VELOCITY if velocity else MIN_RATIO) * cutoff:
         return Conditioning(rate=rate)
     step = max(1, int(min(rate // (OVERSAMPLE * cutoff), samples // MIN_SAMPLES)))
     accurate = min(ACCURATE * cutoff, rate / 4.0, 0.45 * rate / step)
@@ -192,23 +202,35 @@ def band_limited(x: np.ndarray, u: np.ndarray, dt: float, cond: Conditioning, de
     keep = np.arange(cond.offset, x.size, cond.step)
     xf = zero_phase(sos, x, period)
     out = {"keep": keep, "u": zero_phase(sos, u, period)[keep]}
-    d1 = np.gradient(xf, dt)
+    d1 = derivative(xf, dt)
     fine = cond.fine_pass()
     x_nl = zero_phase(fine, x, cond.rate / cond.accurate)
     if deriv_of == "q":
-        out.update(q=x_nl[keep], qd=d1[keep], qdd=np.gradient(d1, dt)[keep],
-                   qd_nl=np.gradient(x_nl, dt)[keep])
+        out.update(q=x_nl[keep], qd=d1[keep], qdd=derivative(d1, dt)[keep],
+                   qd_nl=derivative(x_nl, dt)[keep])
     else:
         out.update(qd=xf[keep], qdd=d1[keep], qd_nl=x_nl[keep])
     return out
 
 
-def noise_gain(cond: Conditioning, dt: float, derivative: int) -> float:
-    """Std of the ``derivative``-th derivative of the nonlinear columns' states (fine_pass) per
+def derivative(x: np.ndarray, dt: float) -> np.ndarray:
+    """Fourth-order central differences (error (w dt)^4 / 30: a two-point difference's
+    (w dt)^2 / 6 is 1 % at a twentieth of the rate, which an inertia error makes up for)."""
+    if x.size < 5:
+        return np.gradient(x, dt)
+    out = np.empty_like(x, dtype=float)
+    out[2:-2] = (x[:-4] - 8.0 * x[1:-3] + 8.0 * x[3:-1] - x[4:]) / (12.0 * dt)
+    edge = np.gradient(x[:3], dt), np.gradient(x[-3:], dt)
+    out[:2], out[-2:] = edge[0][:2], edge[1][1:]
+    return out
+
+
+def noise_gain(cond: Conditioning, dt: float, order: int) -> float:
+    """Std of the ``order``-th derivative of the nonlinear columns' states (fine_pass) per
     unit white noise: what the velocity deadband is made of."""
     length = int(min(2 ** 16, max(64, 40 * cond.rate / cond.accurate)))
     h = _impulse(cond.fine_pass(), length)
-    for _ in range(derivative):
+    for _ in range(order):
         h = np.gradient(h, dt)
     return float(np.linalg.norm(h))
 

@@ -24,7 +24,9 @@ import numpy as np
 from scipy import signal
 
 from analysis.errors import InputError
-from validate.conditioning import (BAND_MARGIN, TRANSIENT_PERIODS, Conditioning, band_limited,
+from validate.conditioning import (BAND_MARGIN, REVERSAL_BUDGETS, TRANSIENT_PERIODS,
+                                   VELOCITY_SHARES, Conditioning,
+                                   band_limited,
                                    choose_cutoff,
                                    noise_gain, plan,
                                    zero_phase)
@@ -40,7 +42,6 @@ MIN_DELAY_RANGE = 0.1     # [s] and at least this on a band-limited log (its sam
 DEADBAND_SIGMAS = 3.0     # |velocity| below this many noise sigmas counts as standstill
 RIPPLE_BAND_FACTOR = 1.2  # an effort band this much beyond the motion's is looked at
 PERIODIC_SHARE = 0.1      # and taken when this share of it repeats over position
-REVERSAL_BUDGET = 0.4     # the share of a log the reversals' neighbourhoods may take
 
 
 @dataclass(frozen=True)
@@ -216,7 +217,8 @@ def cutoff_of(data: AxisData) -> float:
     return best
 
 
-def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
+def _segment_band(data: AxisData, seg: slice, dt: float, share: float = VELOCITY_SHARES[0],
+                  budget: float = REVERSAL_BUDGETS[0]) -> tuple[float, float]:
     """The band of one segment: the motion's (position or velocity), widened to the effort's
     own where that reaches further and what lies beyond the motion's band repeats over
     position (a ripple at speed, which the loop keeps out of the position). A loop's
@@ -225,11 +227,11 @@ def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
     the top of the motion's own band."""
     if data.qd is None:
         x = data.q[seg]
-        motion = choose_cutoff(x, dt, encoder_resolution(x), 1)
+        motion = choose_cutoff(x, dt, encoder_resolution(x), 1, share)
     else:
-        motion = choose_cutoff(data.qd[seg], dt, 0.0, 0)
+        motion = choose_cutoff(data.qd[seg], dt, 0.0, 0, share)
     top = motion / BAND_MARGIN
-    motion = max(motion, _reversal_band(data, seg, dt, motion))
+    motion = max(motion, _reversal_band(data, seg, dt, motion, budget))
     if data.q is None:
         return motion, top
     effort = choose_cutoff(data.u[seg], dt, 0.0, 0)
@@ -241,10 +243,10 @@ def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
     return (effort if periodic_share(data.q[seg], beyond) > PERIODIC_SHARE else motion), top
 
 
-def _reversal_band(data: AxisData, seg: slice, dt: float, band: float) -> float:
+def _reversal_band(data: AxisData, seg: slice, dt: float, band: float, budget: float) -> float:
     """The cut-off below which the samples near reversals, starts and stops (kept clear of
-    by the filter's settling time, conditioning.transient) would take more than
-    REVERSAL_BUDGET of the log: a slow filter on a motion that often reverses leaves nothing."""
+    by the filter's settling time, conditioning.transient) would take more than ``budget``
+    of the log: a slow filter on a motion that often reverses leaves nothing."""
     x = data.qd[seg] if data.qd is not None else np.gradient(data.q[seg], dt)
     smooth = signal.sosfiltfilt(signal.bessel(2, min(band, 0.2 / dt), fs=1.0 / dt, output="sos",
                                               norm="mag"), x)
@@ -259,7 +261,7 @@ def _reversal_band(data: AxisData, seg: slice, dt: float, band: float) -> float:
     if duration <= 0.0 or changes == 0:
         return 0.0
     # each change costs 2 * TRANSIENT_PERIODS / cutoff seconds
-    return 2.0 * TRANSIENT_PERIODS * changes / (REVERSAL_BUDGET * duration)
+    return 2.0 * TRANSIENT_PERIODS * changes / (budget * duration)
 
 
 def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
@@ -279,11 +281,14 @@ def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
     return best
 
 
-def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
+def estimate_states(data: AxisData, cutoff: float | None = None,
+                    share: float = VELOCITY_SHARES[0], budget: float = REVERSAL_BUDGETS[0]) -> States:
     """Condition each segment of the log and mark the samples usable for fitting.
 
     ``cutoff`` [Hz] fixes the band of every segment (logs whose axes must share one time
-    base, as the torso's two drives); by default each segment's own is chosen."""
+    base, as the torso's two drives); by default each segment's own is chosen, holding
+    ``share`` of the motion's velocity power (conditioning.choose_cutoff), raised so that
+    the reversals take at most ``budget`` of the log."""
     pieces: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "u", "q", "qd", "qdd", "qd_nl", "eps",
                                                            "valid")}
     segments, raw_segments, windows, conds = [], [], [], []
@@ -298,8 +303,8 @@ def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
         if length < MIN_SEGMENT:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
-        band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt)
-        plans.append((seg, dt, plan(1.0 / dt, band, length, top)))
+        band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt, share, budget)
+        plans.append((seg, dt, plan(1.0 / dt, band, length, top, velocity=data.qd is not None)))
         filtered_any |= plans[-1][2].filtered
     if filtered_any:
         max_delay = min(MAX_DELAY_S, max(max_delay, MIN_DELAY_RANGE))

@@ -99,6 +99,8 @@ class Case:
     effects: tuple[Effect, ...]
     sim: Simulated
     meta: dict[str, Any] = field(default_factory=dict)
+    #: what made the log (reference, controller, rig): to simulate the same axis again
+    setup: tuple[Reference, Controller, Rig] | None = None
 
     @property
     def data(self):
@@ -434,4 +436,4 @@ def _attempt(family: Family, seed: int, causes: tuple[str, ...], rng: np.random.
             "effort_quantum": rig.effort_quantum, "stiction": rig.stiction,
             "bandwidth_hz": (controller.kp and math.sqrt(controller.kp / nominal.inertia)
                              / (2 * math.pi)) if controller.kind == "pid" else None}
-    return Case(seed, family.name, nominal, truth, tuple(effects), sim, meta)
+    return Case(seed, family.name, nominal, truth, tuple(effects), sim, meta, (ref, controller, rig))

@@ -7,39 +7,7 @@ from typing import Any
 
 import yaml
 
-
-def _value(value: Any) -> str:
-    if isinstance(value, float):
-        return f"{value:.5g}"
-    if isinstance(value, list):
-        return "[" + ", ".join(_value(v) for v in value) + "]"
-    return str(value)
-
-
-def _params(params: dict[str, Any]) -> str:
-    return ", ".join(f"{name} = {_value(value)}" for name, value in params.items())
-
-
-def _finding_lines(i: int, finding: dict[str, Any], where: str) -> list[str]:
-    evidence = finding["evidence"]
-    lines = [f"  {i}. [{finding.get(where, '-')}] {finding['cause']}: {_params(finding['parameters'])}"]
-    if finding.get("rms_after") is not None:
-        hold = evidence.get("holdout_gain")
-        hold_text = f", held-out gain {100.0 * hold:.1f} %" if hold is not None else ""
-        lines.append(f"     rms {finding['rms_after']:.4g}, gain {100.0 * finding['gain']:.1f} %"
-                     f"{hold_text}, p = {evidence['p_value']:.2g}")
-    else:
-        lines.append(f"     p = {evidence['p_value']:.2g} (a detector, not an effort term)")
-    lines.append(f"     evidence: {evidence['signature']}")
-    others = [(n, g) for n, g in evidence.get("alternatives", {}).items() if n != finding["cause"]]
-    if others:
-        lines.append("     alternatives at this step: "
-                     + ", ".join(f"{n} {100.0 * g:.1f} %" for n, g in others[:3]))
-    if evidence.get("replaces"):
-        lines.append(f"     replaces {evidence['replaces']}, found first but not needed next to the others")
-    if evidence.get("absorbed_by"):
-        lines.append(f"     later absorbed by {evidence['absorbed_by']} (parameters as of this step)")
-    return lines
+from validate.report import finding_lines
 
 
 def format_sergio_report(report: dict[str, Any]) -> str:
@@ -58,7 +26,7 @@ def format_sergio_report(report: dict[str, Any]) -> str:
     if findings:
         lines.append("findings (in the order found):")
         for i, finding in enumerate(findings, start=1):
-            lines += _finding_lines(i, finding, where)
+            lines += finding_lines(i, finding, finding.get(where, "-"))
     else:
         lines.append("findings: none (no candidate cause improves the model significantly)")
     lines += ["", "extended model:"]

@@ -16,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from validate.model import EffortModel
+from validate.uncertainty import interval
 from sergio.diagnose.log import Actuators
 
 JOINT_INDEX = {"legs": 0, "trunk": 1}
@@ -26,6 +27,19 @@ def _gravity_parameters(joint: str, amplitude: float, phase: float) -> dict[str,
     if joint == "trunk":
         return {"P3": amplitude, "trunk_com_offset": phase}
     return {"P1": amplitude * math.cos(phase), "P2": amplitude * math.sin(phase)}
+
+
+def _gravity_errors(joint: str, params: dict[str, float], errors: dict[str, float]
+                    ) -> dict[str, float]:
+    """Standard errors in torso parameters (the legs' P1, P2 from amplitude and phase,
+    their correlation neglected)."""
+    s_a, s_p = errors.get("gravity.amplitude", 0.0), errors.get("gravity.phase", 0.0)
+    if joint == "trunk":
+        return {"P3": s_a, "trunk_com_offset": s_p}
+    amplitude = math.hypot(params["P1"], params["P2"])
+    phase = math.atan2(params["P2"], params["P1"])
+    return {"P1": math.hypot(math.cos(phase) * s_a, amplitude * math.sin(phase) * s_p),
+            "P2": math.hypot(math.sin(phase) * s_a, amplitude * math.cos(phase) * s_p)}
 
 
 def _gravity_signature(joint: str, params: dict[str, float], nominal: dict[str, float]) -> str:
@@ -50,11 +64,19 @@ def _translate(finding: dict[str, Any], joint: str, nominal: EffortModel,
         nom = _gravity_parameters(joint, nominal.gravity_amplitude, nominal.gravity_phase)
         out["parameters"] = params
         out["evidence"] = {**finding["evidence"], "signature": _gravity_signature(joint, params, nom)}
+        if "uncertainty" in finding:
+            out["uncertainty"] = _gravity_errors(joint, params, finding["uncertainty"])
+            out["ci95"] = {k: interval(params[k], e) for k, e in out["uncertainty"].items()}
     elif cause == "offset":
         offset = finding["parameters"]["offset"]
         bits = offset / float(chain.nm_per_bit[JOINT_INDEX[joint]])
         out["cause"] = "actuator_offset"
         out["parameters"] = {"offset": offset, "offset_bits": bits}
+        if "uncertainty" in finding:
+            error = finding["uncertainty"]["offset"]
+            out["uncertainty"] = {"offset": error,
+                                  "offset_bits": error / abs(float(chain.nm_per_bit[JOINT_INDEX[joint]]))}
+            out["ci95"] = {k: interval(out["parameters"][k], e) for k, e in out["uncertainty"].items()}
         out["evidence"] = {**finding["evidence"], "signature": (
             f"a constant {offset:+.4g} Nm ({bits:+.1f} command bits) on the {joint} drive, "
             f"whatever the direction or pose: an amplifier offset (or a constant load)")}
@@ -78,17 +100,20 @@ def physics(extended: dict[str, EffortModel], nominal: dict[str, EffortModel],
     left: list[str] = []
     for joint in ("legs", "trunk"):
         m, v = extended[joint], speeds.get(joint, 0.0)
-        up = m.coulomb + m.coulomb_pos + (m.viscous + m.viscous_pos) * v
-        down = m.coulomb + m.coulomb_neg + (m.viscous + m.viscous_neg) * v
+        # an offset is, while the drive moves, the direction term (the torso model has no
+        # offset; diagnose's separability says the data cannot tell them apart)
+        up = m.coulomb + m.coulomb_pos + (m.viscous + m.viscous_pos) * v + m.offset
+        down = m.coulomb + m.coulomb_neg + (m.viscous + m.viscous_neg) * v - m.offset
         coulomb.append(0.5 * (up + down))
         direction.append(0.5 * (up - down))
         proportional.append(m.load_friction)
         inertia.append(m.inertia)
         if any((m.viscous, m.viscous_pos, m.viscous_neg)):
             left.append(f"{joint}.viscous (folded into the Coulomb levels at {v:.3g} m/s)")
-        for term in ("offset", "ripple_amplitude"):
-            if getattr(m, term):
-                left.append(f"{joint}.{term}")
+        if m.offset:
+            left.append(f"{joint}.offset (as the direction term: the same while moving)")
+        if m.ripple_amplitude:
+            left.append(f"{joint}.ripple_amplitude")
         if m.delay != nominal[joint].delay:
             left.append(f"{joint}.delay (a bus delay, sergio/bus.yaml process_data)")
     out["identified.coulomb"] = coulomb

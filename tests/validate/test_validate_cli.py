@@ -9,22 +9,29 @@ import numpy as np
 import pytest
 import yaml
 
+from dataclasses import replace
+
 from validate.causes import BY_NAME
 from validate.cli import build_parser, main, modes
 from validate.data import write_axis_csv
-from validate.synthetic import generate, make_case
+from validate.closed_loop import simulate
+from validate.family import TUNING, draw_case
 
 REPO = Path(__file__).resolve().parents[2]
 
 
+FAMILY = replace(TUNING, duration=(8.0, 8.0), magnitude=(0.2, 0.4))
+
+
 @pytest.fixture(scope="module")
 def files(tmp_path_factory):
-    """A log with hidden Coulomb friction and a gravity error, its nominal model, a second log."""
+    """A closed-loop log with hidden Coulomb friction and a gravity error, its nominal model."""
     root = tmp_path_factory.mktemp("cli")
-    case = make_case({"coulomb_friction": [0.6], "gravity_error": [0.9, 0.7]})
-    for name, seed in (("data.csv", 11), ("other.csv", 12)):
-        data = generate(case.truth, seed=seed)
-        write_axis_csv(root / name, {"time": data.t, "pos": data.q, "force": data.u})
+    case = draw_case(FAMILY, 5, ("coulomb_friction", "gravity_error"))
+    data = case.data
+    write_axis_csv(root / "data.csv", {"time": data.t, "pos": data.q, "force": data.u})
+    again = simulate(case.truth, *case.setup, seed=99).data       # the same axis, other noise
+    write_axis_csv(root / "other.csv", {"time": again.t, "pos": again.q, "force": again.u})
     nominal = case.nominal.to_mapping(keep=frozenset({"coulomb"}))
     (root / "model.yaml").write_text(yaml.safe_dump(nominal))
     return root, case
@@ -40,22 +47,26 @@ def test_json_report_schema(files, capsys):
                   "--columns", "t=time,q=pos,u=force", "--json", root / "report.json"])
     assert status == 0
     out = capsys.readouterr().out
-    assert "findings (in the order found):" in out and "coulomb_friction" in out
+    assert "findings (in the order found" in out and "coulomb_friction" in out
     report = json.loads((root / "report.json").read_text())
     assert {"nominal", "findings", "extended_model", "validation", "unexplained"} <= set(report)
     assert set(report["nominal"]) == {"rms", "relative_error"}
+    assert {"samples", "fit_samples", "holdout_samples", "segments", "savgol_windows", "noise_rms",
+            "conditioning"} <= set(report["data"])
     assert report["nominal"]["rms"] > 0
     assert [f["cause"] for f in report["findings"]] and all(
         f["cause"] in BY_NAME for f in report["findings"])
     for f in report["findings"]:
-        assert {"cause", "parameters", "rms_after", "gain", "evidence"} <= set(f)
-        assert set(f["parameters"]) == set(BY_NAME[f["cause"]].reports)
+        assert {"cause", "parameters", "rms_after", "gain", "evidence", "uncertainty", "ci95"} <= set(f)
+        assert set(f["parameters"]) == set(BY_NAME[f["cause"]].reports) == set(f["uncertainty"])
         assert isinstance(f["evidence"]["signature"], str)
+        assert isinstance(f["evidence"]["not_separable_from"], list)
     assert {f["cause"] for f in report["findings"]} == {"coulomb_friction", "gravity_error"}
     first = report["findings"][0]
     assert first["gain"] == pytest.approx(1 - first["rms_after"] / report["nominal"]["rms"])
     ext = report["extended_model"]
     assert ext["coulomb"] == pytest.approx(case.truth.coulomb, rel=0.05)
+    assert "+-" in out and "conditioning:" in out
     assert set(ext["gravity"]) == {"amplitude", "phase"}
     assert {"rms_nominal", "rms_extended", "gain"} <= set(report["validation"])
     assert report["validation"]["gain"] > 0.5

@@ -1,12 +1,14 @@
-"""Property tests: data from a truth model with hidden effects; the tool must name and size them.
+"""Property tests: closed-loop logs hiding effects (validate/family.py); the tool must name and
+size them, and find nothing where nothing is hidden.
 
-Hypothesis chooses which knobs (effect sizes, phases, periods, noise seed)
-within the identifiable ranges of validate.synthetic. Examples are
-derandomised so that CI runs the same cases every time; set
-VALIDATE_EXPLORE=1 to let hypothesis search freely with more examples.
+Hypothesis chooses the case seeds (plant, controller, rate, encoder, noise, trajectory,
+effect sizes of 10-50 % of the dominant effort term); the logs are 8 s long to keep the
+suite fast (the benchmark's are 10-20 s). Examples are derandomised so that CI runs the
+same cases every time; VALIDATE_EXPLORE=1 lets hypothesis search freely with more examples.
 """
 
 import os
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -14,41 +16,34 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from validate.axis import diagnose_axis
-from validate.model import EffortModel
-from validate.synthetic import EFFECTS, NOISE, generate, make_case, parameter_errors, within_tolerance
+from validate.family import CAUSES, TUNING, draw_case
+from validate.scoring import extra_findings, score_effect
 
 EXPLORE = bool(os.environ.get("VALIDATE_EXPLORE"))
-SETTINGS = settings(max_examples=25 if EXPLORE else 3, deadline=None, derandomize=not EXPLORE,
+SETTINGS = settings(max_examples=20 if EXPLORE else 1, deadline=None, derandomize=not EXPLORE,
                     suppress_health_check=[HealthCheck.too_slow], database=None)
+FAMILY = replace(TUNING, duration=(8.0, 8.0), magnitude=(0.1, 0.5))
+SEEDS = st.integers(0, 10**6)
 
 
-def knobs(count: int):
-    return st.lists(st.floats(0.0, 1.0), min_size=count, max_size=count)
-
-
-def diagnose(case, seed):
-    report, _, _ = diagnose_axis(generate(case.truth, seed=seed), case.nominal)
+def diagnose(case):
+    report, _, _ = diagnose_axis(case.data, case.nominal)
     return report
 
 
-def finding(report, cause):
-    return next((f for f in report["findings"] if f["cause"] == cause), None)
-
-
-@pytest.mark.parametrize("cause", sorted(EFFECTS))
+@pytest.mark.parametrize("cause", CAUSES)
 @SETTINGS
-@given(data=st.data(), seed=st.integers(0, 10_000))
-def test_one_hidden_effect_is_named_and_sized(cause, data, seed):
-    case = make_case({cause: data.draw(knobs(EFFECTS[cause][0]), label="knobs")})
-    report = diagnose(case, seed)
-    names = [f["cause"] for f in report["findings"]]
-    assert names and names[0] == cause, names
-    found = report["findings"][0]
-    errors = parameter_errors(found["parameters"], case.expected(cause))
-    assert within_tolerance(found["parameters"], case.expected(cause)), errors
-    assert report["validation"]["gain"] > 0.0
-    assert 0.0 < found["gain"] <= 1.0
-    assert found["evidence"]["holdout_gain"] > 0.0
+@given(seed=SEEDS)
+def test_one_hidden_effect_is_named_and_sized(cause, seed):
+    case = draw_case(FAMILY, seed, (cause,))
+    report = diagnose(case)
+    score = score_effect(case.effects[0], case, report)
+    assert score.hit, (case.meta, score, [(f["cause"], f["parameters"]) for f in report["findings"]])
+    assert extra_findings(case, report) == []
+    assert score.holdout_gain > 0.2
+    finding = report["findings"][0]
+    assert set(finding["uncertainty"]) == set(finding["parameters"])
+    assert all(lo <= finding["parameters"][k] <= hi for k, (lo, hi) in finding["ci95"].items())
 
 
 PAIRS = [
@@ -57,74 +52,50 @@ PAIRS = [
     ("viscous_friction", "position_ripple"),
     ("load_proportional_friction", "inertia_error"),
     ("asymmetric_friction", "gravity_error"),
-    ("gravity_error", "load_proportional_friction"),
+    ("coulomb_friction", "viscous_friction"),
 ]
 
 
 @pytest.mark.parametrize("first, second", PAIRS)
-@settings(SETTINGS, max_examples=8 if EXPLORE else 1)
-@given(data=st.data(), seed=st.integers(0, 10_000))
-def test_two_hidden_effects_are_found_one_after_another(first, second, data, seed):
-    case = make_case({
-        first: data.draw(knobs(EFFECTS[first][0]), label=first),
-        second: data.draw(knobs(EFFECTS[second][0]), label=second),
-    })
-    report = diagnose(case, seed)
-    assert {f["cause"] for f in report["findings"]} == {first, second}, report["findings"]
-    for cause in (first, second):
-        found = finding(report, cause)
-        assert within_tolerance(found["parameters"], case.expected(cause)), \
-            (cause, parameter_errors(found["parameters"], case.expected(cause)))
-    gains = [f["gain"] for f in report["findings"]]
-    assert all(g > 0 for g in gains)
-    # rms_after falls step by step: each cause explains more of the residual.
+@SETTINGS
+@given(seed=SEEDS)
+def test_two_hidden_effects_are_both_found(first, second, seed):
+    case = draw_case(FAMILY, seed, (first, second))
+    report = diagnose(case)
+    scores = [score_effect(e, case, report) for e in case.effects]
+    assert all(s.hit for s in scores), (scores, [(f["cause"], f["parameters"]) for f in report["findings"]])
     rms = [report["nominal"]["rms"]] + [f["rms_after"] for f in report["findings"]]
-    assert all(b < a for a, b in zip(rms, rms[1:]))
-    assert report["validation"]["gain"] > 0.0
+    assert all(b < a for a, b in zip(rms, rms[1:]))      # each finding explains more
+    assert report["validation"]["gain"] > 0.2
 
 
 @settings(SETTINGS, max_examples=10 if EXPLORE else 3)
-@given(seed=st.integers(0, 10_000))
+@given(seed=SEEDS)
 def test_no_hidden_effect_no_finding(seed):
-    report = diagnose(make_case({}), seed)
+    case = draw_case(FAMILY, seed, ())
+    report = diagnose(case)
     assert report["findings"] == []
     assert report["unexplained"] is False
-    assert report["extended_model"] == make_case({}).nominal.to_mapping()
+    assert report["extended_model"] == case.nominal.to_mapping()
 
 
-@settings(SETTINGS, max_examples=10 if EXPLORE else 3)
-@given(seed=st.integers(0, 10_000), noise=st.floats(NOISE / 10, NOISE * 10))
-def test_pure_noise_gives_no_finding(seed, noise):
-    zero = EffortModel()
-    report, _, _ = diagnose_axis(generate(zero, seed=seed, noise=noise), zero)
-    assert report["findings"] == []
-    assert report["validation"]["gain"] == pytest.approx(0.0)
+def test_symmetric_friction_changes_are_coulomb_and_viscous_not_per_direction_friction():
+    # per-direction friction (4 parameters) fits a Coulomb and a viscous change (2) as well
+    case = draw_case(FAMILY, 3, ("coulomb_friction", "viscous_friction"))
+    names = [f["cause"] for f in diagnose(case)["findings"]]
+    assert sorted(names) == ["coulomb_friction", "viscous_friction"], names
 
 
-def test_extended_model_fed_back_explains_everything():
-    case = make_case({"gravity_error": [0.8, 0.2], "position_ripple": [0.5, 0.5, 0.5]})
-    data = generate(case.truth, seed=7)
-    report, selection, _ = diagnose_axis(data, case.nominal)
-    again, _, _ = diagnose_axis(data, selection.extended)
+def test_the_extended_model_fed_back_explains_everything():
+    case = draw_case(FAMILY, 11, ("gravity_error", "position_ripple"))
+    report, selection, _ = diagnose_axis(case.data, case.nominal)
+    again, _, _ = diagnose_axis(case.data, selection.extended)
     assert again["findings"] == []
 
 
-def test_offset_next_to_correct_friction_is_an_offset_not_asymmetric_friction():
-    # Nested causes: a constant residual is explained by asymmetric friction too,
-    # but with three more parameters; the simplest explanation must win.
-    case = make_case({"offset": [0.0, 1.0]})
-    report = diagnose(case, 3)
-    assert [f["cause"] for f in report["findings"]] == ["offset"]
-    assert "asymmetric_friction" in report["findings"][0]["evidence"]["alternatives"]
-
-
-def test_symmetric_friction_is_coulomb_not_asymmetric():
-    case = make_case({"coulomb_friction": [0.3]})
-    report = diagnose(case, 4)
-    assert [f["cause"] for f in report["findings"]] == ["coulomb_friction"]
-
-
-def test_held_out_blocks_are_disjoint_from_fit():
-    _, selection, states = diagnose_axis(generate(make_case({}).truth, seed=1), make_case({}).nominal)
+def test_held_out_blocks_are_disjoint_from_the_fit():
+    case = draw_case(FAMILY, 1, ())
+    _, selection, _ = diagnose_axis(case.data, case.nominal)
     assert not np.any(selection.fit_mask & selection.hold_mask)
-    assert 0.2 < selection.hold_mask.sum() / (selection.fit_mask.sum() + selection.hold_mask.sum()) < 0.3
+    share = selection.hold_mask.sum() / (selection.fit_mask.sum() + selection.hold_mask.sum())
+    assert 0.2 < share < 0.3

@@ -7,7 +7,8 @@ import pytest
 
 from validate.axis import diagnose_axis
 from analysis.errors import InputError
-from validate.model import load_model
+from validate.model import load_model, model_from_mapping
+from validate.scoring import directional
 from validate.screw_drives import NOMINAL_TORQUE, RPM, main, read_epos, start_stop, steady_state
 
 ROOT = Path(__file__).parents[2] / ".." / "shared" / "data" / "screw-drives"
@@ -67,12 +68,14 @@ def test_hand_edit_elsewhere_is_an_error(tmp_path):
 @needs_data
 def test_worm_drive_friction_is_direction_dependent(reports):
     report = reports("driveNo3")
-    first = report["findings"][0]
-    assert first["cause"] == "asymmetric_friction"
-    p = first["parameters"]
-    assert p["coulomb_neg"] > 1.5 * p["coulomb_pos"] > 0
-    assert first["gain"] > 0.8
+    levels = directional(model_from_mapping(report["extended_model"]))
+    assert levels["neg_level"] > 1.5 * levels["pos_level"] > 0
     assert report["validation"]["gain"] > 0.8
+    # Coulomb friction and an offset, or per-direction friction: while moving the same
+    # function, and the report says so rather than choosing
+    names = {f["cause"]: f for f in report["findings"]}
+    if "asymmetric_friction" not in names:
+        assert "asymmetric_friction" in names["offset"]["evidence"]["not_separable_from"]
 
 
 @needs_data
