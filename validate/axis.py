@@ -2,62 +2,151 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
 
 from validate.basis import predict
-from validate.causes import parameters, signature
+from validate.causes import BY_NAME, parameters, signature
 from validate.data import AxisData
+from validate.conditioning import NARROWER_BY, REVERSAL_BUDGETS, VELOCITY_SHARES
 from validate.derivatives import States, estimate_states
-from validate.errors import DiagnoseError
+from analysis.errors import InputError
 from validate.fitting import residual
 from validate.model import EffortModel
-from validate.pruning import simplify
-from validate.selection import Selection, select, split_masks
-from validate.statistics import STRUCTURE_RATIO, noise_variance, rms, structure_ratio
+from validate.pruning import _free_of, simplify, swap_better
+from validate.selection import Selection, full_model_noise, select, split_masks
+from validate.separability import mass_or_amplitude, offset_split, swaps
+from validate.statistics import STRUCTURE_RATIO, noise_variance, rms, structure_ratio, test_variance
+from validate.uncertainty import Covariance, covariance, interval, parameter_errors
 
 MIN_MOVING_SHARE = 0.05       # of the usable samples
 MIN_DIRECTION_SHARE = 0.05    # of the moving samples, for each direction
+MIN_USABLE = 50               # samples to fit on (moving, away from reversals)
 
 
 def check_excitation(states: States, name: str) -> None:
     """Refuse data that cannot tell friction, offset and gravity apart."""
-    qd, eps = states.qd[states.valid], states.eps[states.valid]
+    qd, eps = states.direction_velocity[states.valid], states.eps[states.valid]
     pos, neg = int(np.sum(qd > eps)), int(np.sum(qd < -eps))
     moving = pos + neg
-    if moving < MIN_MOVING_SHARE * qd.size:
-        raise DiagnoseError(
+    if moving == 0 or moving < MIN_MOVING_SHARE * qd.size:
+        raise InputError(
             f"{name}: too little excitation: the axis moves in only {moving} of {qd.size} usable "
             f"samples; move it (in both directions) to tell the causes apart"
         )
     for count, direction in ((pos, "positive"), (neg, "negative")):
         if count < MIN_DIRECTION_SHARE * moving:
-            raise DiagnoseError(
+            raise InputError(
                 f"{name}: too little excitation: only {100.0 * count / moving:.1f} % of the moving "
                 f"samples have {direction} velocity; move the axis in both directions to tell "
                 f"friction, offset and gravity apart"
             )
+    usable = int(np.sum(states.usable))
+    if usable < MIN_USABLE:
+        raise InputError(
+            f"{name}: too little excitation: only {usable} samples move clear of standstill and "
+            f"reversals (at least {MIN_USABLE} are needed); move the axis for longer")
 
 
 def _check_position(model: EffortModel, states: States, name: str) -> None:
     uses_q = model.gravity_amplitude or model.ripple_amplitude or model.load_friction
     if uses_q and not states.has_position:
-        raise DiagnoseError(
+        raise InputError(
             f"{name}: the model has position-dependent terms (gravity, ripple or load friction) "
             f"but the data has no position column q"
         )
 
 
 def prepare_states(data: AxisData, model: EffortModel) -> States:
-    """Differentiate the log and check that it can be diagnosed with ``model``."""
+    """Condition the log and check that it can be diagnosed with ``model``.
+
+    On a band-limited log the band is chosen between the candidates of
+    conditioning.VELOCITY_SHARES (and, with the narrowest, a larger share of the log near
+    reversals, REVERSAL_BUDGETS) by what the richest model leaves (full_model_noise): the
+    least noise per square root of band (white effort noise grows with it, a coarse
+    encoder's acceleration noise much faster), a narrower band only when clearly better
+    (NARROWER_BY): it holds less of the motion. The chosen states carry that noise level."""
     states = estimate_states(data)
     _check_position(model, states, data.name)
     check_excitation(states, data.name)
-    return states
+    if not any(c.filtered for c in states.conditioning):
+        return states
+    best = None
+    bands = [(share, REVERSAL_BUDGETS[0]) for share in VELOCITY_SHARES]
+    bands.append((VELOCITY_SHARES[-1], REVERSAL_BUDGETS[-1]))
+    for share, budget in bands:
+        candidate = states if (share, budget) == bands[0] else estimate_states(
+            data, share=share, budget=budget)
+        if best is not None and candidate.conditioning == best[1].conditioning:
+            continue
+        if not any(c.filtered for c in candidate.conditioning):
+            continue
+        try:
+            check_excitation(candidate, data.name)
+        except InputError:
+            continue
+        fit_mask, _ = split_masks(candidate)
+        noise = full_model_noise(candidate, model, fit_mask)
+        band = float(np.mean([c.cutoff for c in candidate.conditioning if c.filtered]))
+        per_band = noise / candidate.inflation / band
+        candidate = replace(candidate, test_noise=noise)
+        if best is None or per_band < NARROWER_BY * best[0]:
+            best = (per_band, candidate)
+    return best[1] if best is not None else states
 
 
-def _findings(selection: Selection, states: States) -> list[dict[str, Any]]:
+def _parts(model: EffortModel, nominal: EffortModel, cov: Covariance) -> dict[str, list[float]]:
+    """Per-direction friction's change split into what the simpler causes would be: a Coulomb
+    and a viscous change both ways, and the two directions' differences ([value, error])."""
+    def total(m: EffortModel, side: str, kind: str) -> float:
+        return getattr(m, kind) + getattr(m, f"{kind}_{side}")
+    change = {f"{kind}_{side}": total(model, side, kind) - total(nominal, side, kind)
+              for kind in ("coulomb", "viscous") for side in ("pos", "neg")}
+    out = {}
+    for kind in ("coulomb", "viscous"):
+        p, n = change[f"{kind}_pos"], change[f"{kind}_neg"]
+        both = {f"{kind}_pos": 0.5, f"{kind}_neg": 0.5}
+        diff = {f"{kind}_pos": 0.5, f"{kind}_neg": -0.5}
+        out[f"{kind}_change"] = [0.5 * (p + n), cov.of(both)]
+        out[f"{kind}_direction_difference"] = [0.5 * (p - n), cov.of(diff)]
+    return out
+
+
+_CONTAINED = {"coulomb_change": "coulomb_friction", "viscous_change": "viscous_friction",
+              "coulomb_direction_difference": "offset"}
+SIGNIFICANT_SIGMAS = 3.0
+
+
+def _honesty(finding: dict[str, Any], cause_name: str, model: EffortModel, selection: Selection,
+             cov: Covariance, swapped: dict[str, dict[str, float]], extra: dict[str, Any]) -> None:
+    """Add the uncertainty fields and what the data cannot tell apart to one finding."""
+    cause = BY_NAME[cause_name]
+    errors = parameter_errors(cause.reports, model, cov)
+    finding["uncertainty"] = errors
+    finding["ci95"] = {k: interval(finding["parameters"][k], e) for k, e in errors.items()}
+    evidence = finding["evidence"]
+    alike = swapped.get(cause_name, {})
+    evidence["not_separable_from"] = sorted(alike)
+    if alike:
+        evidence["separability"] = {
+            name: f"not separable from this data: {name} in its place explains it as well "
+                  f"(rms {value:.4g} against {finding['rms_after']:.4g})"
+            for name, value in sorted(alike.items())}
+    if cause_name == "asymmetric_friction":
+        parts = _parts(model, selection.nominal, cov)
+        evidence["parts"] = parts
+        evidence["contains"] = [_CONTAINED[k] for k, (v, e) in parts.items()
+                                if k in _CONTAINED and e > 0 and abs(v) > SIGNIFICANT_SIGMAS * e]
+    if cause_name == "gravity_error" and extra.get("mass_or_amplitude"):
+        evidence["mass_or_amplitude"] = extra["mass_or_amplitude"]
+    if cause_name in ("offset", "asymmetric_friction") and extra.get("offset_split"):
+        evidence["offset_split"] = extra["offset_split"]
+
+
+def _findings(selection: Selection, states: States, cov: Covariance,
+              swapped: dict[str, dict[str, float]], extra: dict[str, Any]) -> list[dict[str, Any]]:
     out = []
     for i, step in enumerate(selection.steps):
         trial = step.trial
@@ -78,13 +167,16 @@ def _findings(selection: Selection, states: States) -> list[dict[str, Any]]:
             evidence["absorbed_by"] = absorbed_by
         if step.replaces:
             evidence["replaces"] = step.replaces
-        out.append({
+        finding = {
             "cause": trial.cause.name,
             "parameters": parameters(trial.cause, source),
             "rms_after": float(np.sqrt(trial.rss / selection.fit_mask.sum())),
             "gain": trial.gain,
             "evidence": evidence,
-        })
+        }
+        if not absorbed_by:
+            _honesty(finding, trial.cause.name, source, selection, cov, swapped, extra)
+        out.append(finding)
     return out
 
 
@@ -104,6 +196,14 @@ def _validation(selection: Selection, states: States, validate_states: States | 
     }
 
 
+def _conditioning(states: States) -> list[dict[str, Any]]:
+    out = []
+    for cond in dict.fromkeys(states.conditioning):
+        out.append({"rate_hz": cond.rate, "cutoff_hz": cond.cutoff, "decimation": cond.step,
+                    "motion_band_hz": cond.motion_top})
+    return out
+
+
 def diagnose_axis(data: AxisData, nominal: EffortModel, validation: AxisData | None = None,
                   keep_keys: frozenset[str] = frozenset()) -> tuple[dict[str, Any], Selection, States]:
     """Diagnose one axis log against a nominal model; return the report, selection and states."""
@@ -117,25 +217,44 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
                     ) -> tuple[dict[str, Any], Selection, States]:
     """Diagnose already differentiated (and checked) states; the SERGIO modes enter here."""
     fit_mask, hold_mask = split_masks(states)
+    if any(c.filtered for c in states.conditioning) and states.test_noise is None:
+        states = replace(states, test_noise=full_model_noise(states, nominal, fit_mask))
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
+    for _ in range(3):
+        # a simpler set can leave room for a cause the richer one had soaked up, and a
+        # finding can stand for another that explains the data better: look again
+        swapped_set = swap_better(states, selection)
+        if swapped_set is not None:
+            selection = simplify(states, swapped_set)
+        more = select(states, nominal, fit_mask, hold_mask, start=selection)
+        if len(more.steps) == len(selection.steps) and swapped_set is None:
+            break
+        selection = simplify(states, more)
     before = residual(nominal, states)
     after = residual(selection.extended, states)
     ratio = structure_ratio(after, states, fit_mask)
+    free = _free_of([step.trial.cause for step in selection.steps])
+    cov = covariance(states, selection.extended, free, fit_mask, test_variance(after, states, fit_mask))
+    swapped = swaps(states, selection) if selection.steps else {}
+    extra: dict[str, Any] = {"mass_or_amplitude": mass_or_amplitude(states, selection)}
+    if {"offset", "asymmetric_friction"} & {step.trial.cause.name for step in selection.steps}:
+        extra["offset_split"] = offset_split(states, selection)
     report = {
         "data": {
             "name": name,
-            "samples": int(states.n),
+            "samples": int(sum(s.stop - s.start for s in states.raw_segments) or states.n),
             "fit_samples": int(fit_mask.sum()),
             "holdout_samples": int(hold_mask.sum()),
             "segments": len(states.segments),
-            "savgol_windows": sorted(set(states.windows)),
+            "savgol_windows": sorted({w for w in states.windows if w > 0}),
+            "conditioning": _conditioning(states),
             "noise_rms": float(np.sqrt(noise_variance(after, states, fit_mask))),
         },
         "nominal": {
             "rms": rms(before[fit_mask]),
             "relative_error": rms(before[fit_mask]) / max(rms(states.u[fit_mask]), 1e-300),
         },
-        "findings": _findings(selection, states),
+        "findings": _findings(selection, states, cov, swapped, extra),
         "extended_model": selection.extended.to_mapping(keep=keep_keys),
         "validation": _validation(selection, states, validate_states),
         "unexplained": bool(ratio > STRUCTURE_RATIO),

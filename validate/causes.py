@@ -47,6 +47,12 @@ CAUSES: tuple[Cause, ...] = (
 
 BY_NAME: dict[str, Cause] = {cause.name: cause for cause in CAUSES}
 
+#: Causes a richer one contains: per-direction friction is, while moving, a Coulomb change,
+#: a viscous change and an offset (its Coulomb levels' difference) at once.
+NESTED: dict[str, tuple[str, ...]] = {
+    "asymmetric_friction": ("coulomb_friction", "viscous_friction", "offset"),
+}
+
 _FIELD = {"gravity.amplitude": "gravity_amplitude", "gravity.phase": "gravity_phase",
           "ripple.amplitude": "ripple_amplitude", "ripple.period": "ripple_period",
           "ripple.phase": "ripple_phase"}
@@ -95,7 +101,7 @@ def parameters(cause: Cause, model: EffortModel) -> dict[str, float]:
 def signature(cause: Cause, states: States, before: np.ndarray, mask: np.ndarray,
               model: EffortModel) -> str:
     """Describe in one sentence what in the residual points at ``cause``."""
-    qd, r = states.qd[mask], before[mask]
+    qd, r = states.direction_velocity[mask], before[mask]
     eps = states.eps[mask]
     pos, neg = qd > eps, qd < -eps
     mean_pos = float(r[pos].mean()) if pos.any() else 0.0

@@ -6,8 +6,9 @@ import numpy as np
 import pytest
 
 from validate.axis import diagnose_axis
-from validate.errors import DiagnoseError
-from validate.model import load_model
+from analysis.errors import InputError
+from validate.model import load_model, model_from_mapping
+from validate.scoring import directional
 from validate.screw_drives import NOMINAL_TORQUE, RPM, main, read_epos, start_stop, steady_state
 
 ROOT = Path(__file__).parents[2] / ".." / "shared" / "data" / "screw-drives"
@@ -57,22 +58,24 @@ def test_concatenated_runs_are_separate_segments():
 def test_hand_edit_elsewhere_is_an_error(tmp_path):
     path = tmp_path / "x.csv"
     path.write_text("Sampling period:;1.0\nms;rpm;%\n0;1;2\n1;1;5,,was 2\n2;1;2\n")
-    with pytest.raises(DiagnoseError, match="line 4: hand-edited value"):
+    with pytest.raises(InputError, match="line 4: hand-edited value"):
         read_epos(path)
     path.write_text("a,b\n1,2\n")
-    with pytest.raises(DiagnoseError, match="not an EPOS-Studio export"):
+    with pytest.raises(InputError, match="not an EPOS-Studio export"):
         read_epos(path)
 
 
 @needs_data
 def test_worm_drive_friction_is_direction_dependent(reports):
     report = reports("driveNo3")
-    first = report["findings"][0]
-    assert first["cause"] == "asymmetric_friction"
-    p = first["parameters"]
-    assert p["coulomb_neg"] > 1.5 * p["coulomb_pos"] > 0
-    assert first["gain"] > 0.8
+    levels = directional(model_from_mapping(report["extended_model"]))
+    assert levels["neg_level"] > 1.5 * levels["pos_level"] > 0
     assert report["validation"]["gain"] > 0.8
+    # Coulomb friction and an offset, or per-direction friction: while moving the same
+    # function, and the report says so rather than choosing
+    names = {f["cause"]: f for f in report["findings"]}
+    if "asymmetric_friction" not in names:
+        assert "asymmetric_friction" in names["offset"]["evidence"]["not_separable_from"]
 
 
 @needs_data
