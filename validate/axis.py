@@ -10,7 +10,6 @@ import numpy as np
 from validate.basis import predict
 from validate.causes import BY_NAME, parameters, signature
 from validate.data import AxisData
-from validate.conditioning import NARROWER_BY, REVERSAL_BUDGETS, VELOCITY_SHARES
 from validate.derivatives import States, estimate_states
 from analysis.errors import InputError
 from validate.fitting import residual
@@ -60,41 +59,11 @@ def _check_position(model: EffortModel, states: States, name: str) -> None:
 
 
 def prepare_states(data: AxisData, model: EffortModel) -> States:
-    """Condition the log and check that it can be diagnosed with ``model``.
-
-    On a band-limited log the band is chosen between the candidates of
-    conditioning.VELOCITY_SHARES (and, with the narrowest, a larger share of the log near
-    reversals, REVERSAL_BUDGETS) by what the richest model leaves (full_model_noise): the
-    least noise per square root of band (white effort noise grows with it, a coarse
-    encoder's acceleration noise much faster), a narrower band only when clearly better
-    (NARROWER_BY): it holds less of the motion. The chosen states carry that noise level."""
+    """Condition the log and check that it can be diagnosed with ``model``."""
     states = estimate_states(data)
     _check_position(model, states, data.name)
     check_excitation(states, data.name)
-    if not any(c.filtered for c in states.conditioning):
-        return states
-    best = None
-    bands = [(share, REVERSAL_BUDGETS[0]) for share in VELOCITY_SHARES]
-    bands.append((VELOCITY_SHARES[-1], REVERSAL_BUDGETS[-1]))
-    for share, budget in bands:
-        candidate = states if (share, budget) == bands[0] else estimate_states(
-            data, share=share, budget=budget)
-        if best is not None and candidate.conditioning == best[1].conditioning:
-            continue
-        if not any(c.filtered for c in candidate.conditioning):
-            continue
-        try:
-            check_excitation(candidate, data.name)
-        except InputError:
-            continue
-        fit_mask, _ = split_masks(candidate)
-        noise = full_model_noise(candidate, model, fit_mask)
-        band = float(np.mean([c.cutoff for c in candidate.conditioning if c.filtered]))
-        per_band = noise / candidate.inflation / band
-        candidate = replace(candidate, test_noise=noise)
-        if best is None or per_band < NARROWER_BY * best[0]:
-            best = (per_band, candidate)
-    return best[1] if best is not None else states
+    return states
 
 
 def _parts(model: EffortModel, nominal: EffortModel, cov: Covariance) -> dict[str, list[float]]:

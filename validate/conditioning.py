@@ -36,14 +36,10 @@ from scipy import fft, signal
 ORDER = 6                 # Bessel order of each pass (zero phase: twice)
 OVERSAMPLE = 10           # decimated rate over the cut-off
 SIGNAL_TO_FLOOR = 100.0   # spectrum bins this far above the noise floor are the motion's
-#: the band holds this share of the motion's velocity power: the widest first, the others
-#: tried when they differ (axis.prepare_states keeps the one whose richest model leaves the
-#: least noise per unit of band: a coarse encoder's counts cost more the wider the band)
-VELOCITY_SHARES = (0.9999, 0.999, 0.99)
+VELOCITY_SHARE = 0.9999   # the band holds this share of the motion's velocity power
 #: the share of a log the reversals' neighbourhoods may take (the cut-off is raised until
-#: they take no more): the default, and the larger one tried with the narrowest band
-REVERSAL_BUDGETS = (0.4, 0.7)
-NARROWER_BY = 0.8         # a narrower band is taken when its noise per band is this much lower
+#: they take no more)
+REVERSAL_BUDGET = 0.4
 BAND_MARGIN = 1.5         # the cut-off is this many times the band's top
 MIN_SAMPLES = 1500        # decimate no further than to this many samples per segment
 TRANSIENT_PERIODS = 0.8   # reversals are kept clear of by this many periods of the cut-off
@@ -143,7 +139,7 @@ def resolution(q: np.ndarray) -> float:
 
 
 def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: int = 1,
-                  share_of_power: float = VELOCITY_SHARES[0]) -> float:
+                  share_of_power: float = VELOCITY_SHARE) -> float:
     """The cut-off for a segment [Hz]: BAND_MARGIN times the frequency below which
     ``share_of_power`` of the motion's velocity power lies (``x`` a position, ``derivative``
     1; or a velocity, ``derivative`` 0).

@@ -24,8 +24,8 @@ import numpy as np
 from scipy import signal
 
 from analysis.errors import InputError
-from validate.conditioning import (BAND_MARGIN, REVERSAL_BUDGETS, TRANSIENT_PERIODS,
-                                   VELOCITY_SHARES, Conditioning,
+from validate.conditioning import (BAND_MARGIN, REVERSAL_BUDGET, TRANSIENT_PERIODS,
+                                   VELOCITY_SHARE, Conditioning,
                                    band_limited,
                                    choose_cutoff,
                                    noise_gain, plan,
@@ -217,8 +217,8 @@ def cutoff_of(data: AxisData) -> float:
     return best
 
 
-def _segment_band(data: AxisData, seg: slice, dt: float, share: float = VELOCITY_SHARES[0],
-                  budget: float = REVERSAL_BUDGETS[0]) -> tuple[float, float]:
+def _segment_band(data: AxisData, seg: slice, dt: float, share: float = VELOCITY_SHARE,
+                  budget: float = REVERSAL_BUDGET) -> tuple[float, float]:
     """The band of one segment: the motion's (position or velocity), widened to the effort's
     own where that reaches further and what lies beyond the motion's band repeats over
     position (a ripple at speed, which the loop keeps out of the position). A loop's
@@ -282,7 +282,7 @@ def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
 
 
 def estimate_states(data: AxisData, cutoff: float | None = None,
-                    share: float = VELOCITY_SHARES[0], budget: float = REVERSAL_BUDGETS[0]) -> States:
+                    share: float = VELOCITY_SHARE, budget: float = REVERSAL_BUDGET) -> States:
     """Condition each segment of the log and mark the samples usable for fitting.
 
     ``cutoff`` [Hz] fixes the band of every segment (logs whose axes must share one time

@@ -20,7 +20,7 @@ from validate.family import TUNING, draw_case
 REPO = Path(__file__).resolve().parents[2]
 
 
-FAMILY = replace(TUNING, duration=(8.0, 8.0), magnitude=(0.2, 0.4))
+FAMILY = replace(TUNING, duration=(10.0, 10.0), magnitude=(0.2, 0.4))
 
 
 @pytest.fixture(scope="module")

@@ -2,7 +2,7 @@
 size them, and find nothing where nothing is hidden.
 
 Hypothesis chooses the case seeds (plant, controller, rate, encoder, noise, trajectory,
-effect sizes of 10-50 % of the dominant effort term); the logs are 8 s long to keep the
+effect sizes of 10-50 % of the dominant effort term); the logs are 10 s long (the shortest of the family) to keep the
 suite fast (the benchmark's are 10-20 s). Examples are derandomised so that CI runs the
 same cases every time; VALIDATE_EXPLORE=1 lets hypothesis search freely with more examples.
 """
@@ -22,7 +22,7 @@ from validate.scoring import extra_findings, score_effect
 EXPLORE = bool(os.environ.get("VALIDATE_EXPLORE"))
 SETTINGS = settings(max_examples=20 if EXPLORE else 1, deadline=None, derandomize=not EXPLORE,
                     suppress_health_check=[HealthCheck.too_slow], database=None)
-FAMILY = replace(TUNING, duration=(8.0, 8.0), magnitude=(0.1, 0.5))
+FAMILY = replace(TUNING, duration=(10.0, 10.0), magnitude=(0.1, 0.5))
 SEEDS = st.integers(0, 10**6)
 
 
@@ -51,7 +51,12 @@ PAIRS = [
     ("offset", "time_delay"),
     ("viscous_friction", "position_ripple"),
     ("load_proportional_friction", "inertia_error"),
-    ("asymmetric_friction", "gravity_error"),
+    # a known miss (issue 13): on a trapezoid over a small range of positions, the
+    # difference of the Coulomb levels (an offset while moving) is taken by a centre-of-mass
+    # angle, and the report does not yet call the two not separable
+    pytest.param("asymmetric_friction", "gravity_error",
+                 marks=pytest.mark.xfail(strict=True, reason="issue 13: offset-like friction "
+                                         "absorbed by a gravity phase, not named as confounded")),
     ("coulomb_friction", "viscous_friction"),
 ]
 

@@ -10,7 +10,7 @@ from validate.closed_loop import Controller, Reference, Rig, simulate
 from validate.family import TUNING, draw_case
 from validate.model import EffortModel
 
-FAMILY = replace(TUNING, duration=(8.0, 8.0), magnitude=(0.1, 0.5))
+FAMILY = replace(TUNING, duration=(10.0, 10.0), magnitude=(0.1, 0.5))
 
 
 def findings(case):
