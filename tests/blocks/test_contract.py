@@ -1,4 +1,5 @@
-"""The component library against THE CONTRACT, /work/shared/reference/tue-interfaces.md.
+"""The component library against THE CONTRACT: the interface page, ``reference/tue-interfaces.md``
+of the project's shared material (beside the checkout, not shipped with it).
 
 The tables below are transcribed from that page, not from our code: when a test here
 fails, the component deviates from the interface the real scripts are written against,

@@ -14,13 +14,14 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from budget import examples
 
 from validate.axis import diagnose_axis
 from validate.family import CAUSES, TUNING, draw_case
 from validate.scoring import extra_findings, score_effect
 
 EXPLORE = bool(os.environ.get("VALIDATE_EXPLORE"))
-SETTINGS = settings(max_examples=20 if EXPLORE else 1, deadline=None, derandomize=not EXPLORE,
+SETTINGS = settings(max_examples=examples(20 if EXPLORE else 1), deadline=None, derandomize=not EXPLORE,
                     suppress_health_check=[HealthCheck.too_slow], database=None)
 FAMILY = replace(TUNING, duration=(10.0, 10.0), magnitude=(0.1, 0.5))
 SEEDS = st.integers(0, 10**6)
@@ -74,7 +75,7 @@ def test_two_hidden_effects_are_both_found(first, second, seed):
     assert report["validation"]["gain"] > 0.2
 
 
-@settings(SETTINGS, max_examples=10 if EXPLORE else 3)
+@settings(SETTINGS, max_examples=examples(10 if EXPLORE else 3))
 @given(seed=SEEDS)
 def test_no_hidden_effect_no_finding(seed):
     case = draw_case(FAMILY, seed, ())
