@@ -12,7 +12,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, Phase, given, settings
 from hypothesis import strategies as st
 from budget import examples
 
@@ -22,7 +22,8 @@ from validate.scoring import extra_findings, score_effect
 
 EXPLORE = bool(os.environ.get("VALIDATE_EXPLORE"))
 SETTINGS = settings(max_examples=examples(20 if EXPLORE else 1), deadline=None, derandomize=not EXPLORE,
-                    suppress_health_check=[HealthCheck.too_slow], database=None)
+                    suppress_health_check=[HealthCheck.too_slow], database=None,
+                    phases=(Phase.explicit, Phase.generate))   # a case takes seconds: no shrinking
 FAMILY = replace(TUNING, duration=(10.0, 10.0), magnitude=(0.1, 0.5))
 SEEDS = st.integers(0, 10**6)
 
