@@ -11,6 +11,7 @@ their order so that every reported rms and gain belongs to the final causes.
 from __future__ import annotations
 
 from itertools import combinations
+from typing import Iterator
 
 import numpy as np
 
@@ -141,6 +142,23 @@ def simplify(states: States, sel: Selection) -> Selection:
 
 
 
+def stand_ins(states: States, sel: Selection, causes: list[Cause], i: int,
+              skip: set[str] | frozenset[str]) -> Iterator[tuple[Cause, Fit]]:
+    """Every cause not in ``skip`` fitted in the place of ``causes[i]``, next to the others
+    (refitted without it): (cause, fit) pairs, for the swaps here and in separability."""
+    others = causes[:i] + causes[i + 1:]
+    base = _refit(states, _revert(sel.extended, sel.nominal, causes[i]), others, sel.fit_mask)
+    before = residual(base.model, states)
+    for cand in CAUSES:
+        if cand.name in skip:
+            continue
+        if unavailable(cand, states, base.model, {c.name for c in others}) is not None:
+            continue
+        alt = fit_cause(cand, states, base.model, _free_of(others), sel.fit_mask, before)
+        if alt is not None:
+            yield cand, alt
+
+
 def swap_better(states: States, sel: Selection) -> Selection | None:
     """The findings with one of them swapped for another cause that explains the data
     significantly better (a richer or an equally rich one: a centre-of-mass angle that an
@@ -157,16 +175,7 @@ def swap_better(states: States, sel: Selection) -> Selection | None:
         if any(set(cause.absorbs) & set(c.frees) for c in causes[:i]):
             continue
         others = causes[:i] + causes[i + 1:]
-        base = _refit(states, _revert(sel.extended, sel.nominal, cause), others, sel.fit_mask)
-        before = residual(base.model, states)
-        for cand in CAUSES:
-            if cand.name in names:
-                continue
-            if unavailable(cand, states, base.model, {c.name for c in others}) is not None:
-                continue
-            alt = fit_cause(cand, states, base.model, _free_of(others), sel.fit_mask, before)
-            if alt is None:
-                continue
+        for cand, alt in stand_ins(states, sel, causes, i, names):
             extra = _dof(others + [cand]) - _dof(causes)
             if significant(rss_full, alt.rss, max(extra, 1), noise) and (
                     best is None or alt.rss < best[1].rss):

@@ -34,12 +34,11 @@ from typing import Any
 import numpy as np
 
 from validate.basis import predict
-from validate.causes import CAUSES, unavailable
 from validate.derivatives import States
 from validate.fitting import fit, residual
 from validate.model import EffortModel
-from validate.pruning import _dof, _free_of, _refit, _revert
-from validate.selection import Selection, fit_cause
+from validate.pruning import _dof, _free_of, stand_ins
+from validate.selection import Selection
 from validate.statistics import significant, test_variance
 from validate.uncertainty import covariance
 
@@ -67,17 +66,9 @@ def swaps(states: States, sel: Selection) -> dict[str, dict[str, float]]:
     names = {c.name for c in causes}
     for i, cause in enumerate(causes):
         others = causes[:i] + causes[i + 1:]
-        base = _refit(states, _revert(sel.extended, sel.nominal, cause), others, sel.fit_mask)
-        before = residual(base.model, states)
         found: dict[str, float] = {}
-        for cand in CAUSES:
-            if cand.name in names or cand.name in GENERALISES.get(cause.name, ()):
-                continue
-            if unavailable(cand, states, base.model, {c.name for c in others}) is not None:
-                continue
-            alt = fit_cause(cand, states, base.model, _free_of(others), sel.fit_mask, before)
-            if alt is None:
-                continue
+        for cand, alt in stand_ins(states, sel, causes, i,
+                                   names | GENERALISES.get(cause.name, frozenset())):
             dof = _dof(causes) - _dof(others + [cand])
             if _not_worse(alt.rss, rss_full, dof, noise):
                 found[cand.name] = math.sqrt(alt.rss / n)
