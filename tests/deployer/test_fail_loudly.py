@@ -107,12 +107,26 @@ Ramp.start
 """
 
 
+def _spawn(tmp_path, *args):
+    """The deployer command in its own process, in ``tmp_path``."""
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}
+    return subprocess.Popen([sys.executable, "-m", "deployer.cli", *args], cwd=tmp_path, env=env,
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+
+
 def _deployer(tmp_path, *extra):
     (tmp_path / "rec.ops").write_text(RECORDED)
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}
-    return subprocess.Popen([sys.executable, "-m", "deployer.cli", "rec.ops", "--record", "rec.csv",
-                             "--duration", "600", "--quiet", *extra], cwd=tmp_path, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return _spawn(tmp_path, "rec.ops", "--record", "rec.csv", "--duration", "600", "--quiet", *extra)
+
+
+def _terminate(proc, path):
+    """SIGTERM once ``path`` holds rows; the process's (stdout, stderr)."""
+    try:
+        _wait_for(path, 50)
+        proc.send_signal(signal.SIGTERM)
+        return proc.communicate(timeout=60)
+    finally:
+        proc.kill()
 
 
 def _rows(path):
@@ -131,12 +145,7 @@ def _wait_for(path, rows, timeout=60.0):
 
 def test_sigterm_is_handled_like_ctrl_c(tmp_path):
     proc = _deployer(tmp_path)
-    try:
-        _wait_for(tmp_path / "rec.csv", 50)
-        proc.send_signal(signal.SIGTERM)
-        _, err = proc.communicate(timeout=60)
-    finally:
-        proc.kill()
+    _, err = _terminate(proc, tmp_path / "rec.csv")
     assert proc.returncode == 143 and "terminated (SIGTERM)" in err and "Traceback" not in err
     rows = _rows(tmp_path / "rec.csv")
     assert all(len(r) == 2 for r in rows)                   # flushed, every row whole
@@ -148,16 +157,8 @@ def test_sigterm_in_the_first_scripts_wait_ends_the_command(tmp_path):
     """OCL runs the next -s script after Ctrl-C in a wait; SIGTERM ends the command."""
     (tmp_path / "rec.ops").write_text(RECORDED + "waitForInterrupt()\n")
     (tmp_path / "next.ops").write_text('require("print")\nprint.ln("the next script ran")\n')
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT), str(ROOT / "tests")])}
-    proc = subprocess.Popen([sys.executable, "-m", "deployer.cli", "-s", "rec.ops", "-s", "next.ops",
-                             "--record", "rec.csv", "--quiet"], cwd=tmp_path, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    try:
-        _wait_for(tmp_path / "rec.csv", 50)
-        proc.send_signal(signal.SIGTERM)
-        out, err = proc.communicate(timeout=60)
-    finally:
-        proc.kill()
+    proc = _spawn(tmp_path, "-s", "rec.ops", "-s", "next.ops", "--record", "rec.csv", "--quiet")
+    out, err = _terminate(proc, tmp_path / "rec.csv")
     assert proc.returncode == 143 and "the next script ran" not in out and "Traceback" not in err
 
 
