@@ -181,8 +181,8 @@ class Session:
                   period: float | None = None) -> Reporter:
         """Record ports (default: every output port) to a CSV file from the next run on,
         every ``period`` seconds (default: every tick), until ``close``."""
+        note_written(self.engine, path)       # before the Reporter creates the file
         reporter = Reporter(path, self._ports(ports), self._every(period))
-        note_written(self.engine, path)
         self.engine.tick_hooks.append(reporter.sample)
         self.records.append(reporter)
         return reporter

@@ -158,3 +158,20 @@ def test_a_refused_pin_leaves_the_old_value_and_pin():
             s.set("M.function1", [1.0])
         s.statement("M.function1 = array(5.0, 5.0)")
         assert s.component("M").function1.tolist() == [4.0, 4.0]
+
+
+def test_the_summary_says_whether_a_record_replaced_a_file(script, tmp_path):
+    from deployer.core.files import describe_written
+    for existed in (False, True):
+        path = tmp_path / "rec.csv"
+        if existed:
+            path.write_text("old\n")
+        else:
+            path.unlink(missing_ok=True)
+        with Session() as s:
+            s.load(script)
+            s.record_to(path, ["Ramp.out"])
+            s.run(duration=0.005)
+            lines = describe_written(s.engine)
+        line = next(x for x in lines if "rec.csv" in x)
+        assert ("replaced" in line) is existed, line
