@@ -186,7 +186,7 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
                     ) -> tuple[dict[str, Any], Selection, States]:
     """Diagnose already differentiated (and checked) states; the SERGIO modes enter here."""
     fit_mask, hold_mask = split_masks(states)
-    if any(c.filtered for c in states.conditioning) and states.test_noise is None:
+    if any(c.filtered for c in states.conditioning):
         states = replace(states, test_noise=full_model_noise(states, nominal, fit_mask))
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
     for _ in range(3):

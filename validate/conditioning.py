@@ -37,9 +37,6 @@ ORDER = 6                 # Bessel order of each pass (zero phase: twice)
 OVERSAMPLE = 10           # decimated rate over the cut-off
 SIGNAL_TO_FLOOR = 100.0   # spectrum bins this far above the noise floor are the motion's
 VELOCITY_SHARE = 0.9999   # the band holds this share of the motion's velocity power
-#: the share of a log the reversals' neighbourhoods may take (the cut-off is raised until
-#: they take no more)
-REVERSAL_BUDGET = 0.4
 BAND_MARGIN = 1.5         # the cut-off is this many times the band's top
 MIN_SAMPLES = 1500        # decimate no further than to this many samples per segment
 TRANSIENT_PERIODS = 0.8   # reversals are kept clear of by this many periods of the cut-off
@@ -138,10 +135,9 @@ def resolution(q: np.ndarray) -> float:
     return float(np.min(steps)) if steps.size else 0.0
 
 
-def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: int = 1,
-                  share_of_power: float = VELOCITY_SHARE) -> float:
+def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: int = 1) -> float:
     """The cut-off for a segment [Hz]: BAND_MARGIN times the frequency below which
-    ``share_of_power`` of the motion's velocity power lies (``x`` a position, ``derivative``
+    VELOCITY_SHARE of the motion's velocity power lies (``x`` a position, ``derivative``
     1; or a velocity, ``derivative`` 0).
 
     The spectrum counts only where it stands SIGNAL_TO_FLOOR above its noise floor (the
@@ -157,7 +153,7 @@ def choose_cutoff(x: np.ndarray, dt: float, quantum: float = 0.0, derivative: in
     if total <= 0.0:
         return fs / 2.0
     share = np.cumsum(power) / total
-    top = float(f[min(int(np.searchsorted(share, share_of_power)), f.size - 1)])
+    top = float(f[min(int(np.searchsorted(share, VELOCITY_SHARE)), f.size - 1)])
     return max(BAND_MARGIN * top, 4.0 * float(f[1]))
 
 

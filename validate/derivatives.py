@@ -24,12 +24,8 @@ import numpy as np
 from scipy import signal
 
 from analysis.errors import InputError
-from validate.conditioning import (BAND_MARGIN, REVERSAL_BUDGET, TRANSIENT_PERIODS,
-                                   VELOCITY_SHARE, Conditioning,
-                                   band_limited,
-                                   choose_cutoff,
-                                   noise_gain, plan,
-                                   zero_phase)
+from validate.conditioning import (BAND_MARGIN, TRANSIENT_PERIODS, Conditioning, band_limited,
+                                   choose_cutoff, noise_gain, plan, zero_phase)
 from validate.conditioning import resolution as encoder_resolution
 from validate.data import AxisData
 
@@ -42,6 +38,7 @@ MIN_DELAY_RANGE = 0.1     # [s] and at least this on a band-limited log (its sam
 DEADBAND_SIGMAS = 3.0     # |velocity| below this many noise sigmas counts as standstill
 RIPPLE_BAND_FACTOR = 1.2  # an effort band this much beyond the motion's is looked at
 PERIODIC_SHARE = 0.1      # and taken when this share of it repeats over position
+REVERSAL_BUDGET = 0.4     # the share of a log the reversals' neighbourhoods may take
 
 
 @dataclass(frozen=True)
@@ -217,8 +214,7 @@ def cutoff_of(data: AxisData) -> float:
     return best
 
 
-def _segment_band(data: AxisData, seg: slice, dt: float, share: float = VELOCITY_SHARE,
-                  budget: float = REVERSAL_BUDGET) -> tuple[float, float]:
+def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
     """The band of one segment: the motion's (position or velocity), widened to the effort's
     own where that reaches further and what lies beyond the motion's band repeats over
     position (a ripple at speed, which the loop keeps out of the position). A loop's
@@ -227,11 +223,11 @@ def _segment_band(data: AxisData, seg: slice, dt: float, share: float = VELOCITY
     the top of the motion's own band."""
     if data.qd is None:
         x = data.q[seg]
-        motion = choose_cutoff(x, dt, encoder_resolution(x), 1, share)
+        motion = choose_cutoff(x, dt, encoder_resolution(x), 1)
     else:
-        motion = choose_cutoff(data.qd[seg], dt, 0.0, 0, share)
+        motion = choose_cutoff(data.qd[seg], dt, 0.0, 0)
     top = motion / BAND_MARGIN
-    motion = max(motion, _reversal_band(data, seg, dt, motion, budget))
+    motion = max(motion, _reversal_band(data, seg, dt, motion))
     if data.q is None:
         return motion, top
     effort = choose_cutoff(data.u[seg], dt, 0.0, 0)
@@ -243,10 +239,10 @@ def _segment_band(data: AxisData, seg: slice, dt: float, share: float = VELOCITY
     return (effort if periodic_share(data.q[seg], beyond) > PERIODIC_SHARE else motion), top
 
 
-def _reversal_band(data: AxisData, seg: slice, dt: float, band: float, budget: float) -> float:
+def _reversal_band(data: AxisData, seg: slice, dt: float, band: float) -> float:
     """The cut-off below which the samples near reversals, starts and stops (kept clear of
-    by the filter's settling time, conditioning.transient) would take more than ``budget``
-    of the log: a slow filter on a motion that often reverses leaves nothing."""
+    by the filter's settling time, conditioning.transient) would take more than
+    REVERSAL_BUDGET of the log: a slow filter on a motion that often reverses leaves nothing."""
     x = data.qd[seg] if data.qd is not None else np.gradient(data.q[seg], dt)
     smooth = signal.sosfiltfilt(signal.bessel(2, min(band, 0.2 / dt), fs=1.0 / dt, output="sos",
                                               norm="mag"), x)
@@ -261,7 +257,7 @@ def _reversal_band(data: AxisData, seg: slice, dt: float, band: float, budget: f
     if duration <= 0.0 or changes == 0:
         return 0.0
     # each change costs 2 * TRANSIENT_PERIODS / cutoff seconds
-    return 2.0 * TRANSIENT_PERIODS * changes / (budget * duration)
+    return 2.0 * TRANSIENT_PERIODS * changes / (REVERSAL_BUDGET * duration)
 
 
 def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
@@ -281,14 +277,13 @@ def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
     return best
 
 
-def estimate_states(data: AxisData, cutoff: float | None = None,
-                    share: float = VELOCITY_SHARE, budget: float = REVERSAL_BUDGET) -> States:
+def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
     """Condition each segment of the log and mark the samples usable for fitting.
 
     ``cutoff`` [Hz] fixes the band of every segment (logs whose axes must share one time
-    base, as the torso's two drives); by default each segment's own is chosen, holding
-    ``share`` of the motion's velocity power (conditioning.choose_cutoff), raised so that
-    the reversals take at most ``budget`` of the log."""
+    base, as the torso's two drives); by default each segment's own is chosen
+    (conditioning.choose_cutoff), raised so that the reversals take at most
+    REVERSAL_BUDGET of the log."""
     pieces: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "u", "q", "qd", "qdd", "qd_nl", "eps",
                                                            "valid")}
     segments, raw_segments, windows, conds = [], [], [], []
@@ -303,7 +298,7 @@ def estimate_states(data: AxisData, cutoff: float | None = None,
         if length < MIN_SEGMENT:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
-        band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt, share, budget)
+        band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt)
         plans.append((seg, dt, plan(1.0 / dt, band, length, top, velocity=data.qd is not None)))
         filtered_any |= plans[-1][2].filtered
     if filtered_any:
