@@ -96,14 +96,3 @@ def report_nonfinite(comp: TaskContext, port: str, xs: list[float], consequence:
             comp.report_once(f"{port}:nan", f"input {port}[{i}] = {v}: not a finite number; "
                              f"{consequence}")
             return
-
-
-def entries(k: int) -> str:
-    """``1 entry``, ``3 entries``."""
-    return f"{k} entr{'y' if k == 1 else 'ies'}"
-
-
-def show(v: Any) -> str:
-    """A short rendering of a vector for a message: ``[1, 2.5, ...]``."""
-    items = np.asarray(v, dtype=float).tolist()
-    return "[" + ", ".join(f"{x:g}" for x in items[:6]) + (", ..." if len(items) > 6 else "") + "]"

@@ -9,6 +9,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.samples import conform
+from deployer.core.types import entries, shown
 
 from . import checks
 
@@ -19,7 +20,7 @@ def _coefficient_count(i: int) -> Callable[[Any, np.ndarray], str | None]:
         want = comp.orders[i] + 1
         if len(value) == want:
             return None
-        return f"has {checks.entries(len(value))} ({checks.show(value)}), orders[{i}] + 1 is {want}"
+        return f"has {entries(len(value))} ({shown(value)}), orders[{i}] + 1 is {want}"
     return check
 
 

@@ -7,6 +7,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
 from deployer.core.samples import conform
+from deployer.core.types import all_finite
 
 
 @component("MATH::Integrator")
@@ -88,6 +89,4 @@ class Integrator(TaskContext):
 
 def _finite_mask(x: np.ndarray) -> np.ndarray | None:
     """None when every element is finite (the fast path), else the mask of finite ones."""
-    if all(map(math.isfinite, x.tolist())):
-        return None
-    return np.isfinite(x)
+    return None if all_finite(x) else np.isfinite(x)

@@ -9,7 +9,7 @@ import numpy as np
 from deployer.core import Input, NewData, Output, Property, TaskContext, component, operation
 from deployer.core.errors import DeployerError
 from deployer.core.samples import conform
-from deployer.core.types import all_finite
+from deployer.core.types import all_finite, entries
 
 MAX_ENCODERS = 10
 
@@ -18,18 +18,14 @@ def _encoder_count(comp: TaskContext, enc2si: np.ndarray) -> str | None:
     n = len(enc2si)
     if 1 <= n <= MAX_ENCODERS:
         return None
-    return f"has {_entries(n)}; it sets the number of encoders, which must be 1..{MAX_ENCODERS}"
+    return f"has {entries(n)}; it sets the number of encoders, which must be 1..{MAX_ENCODERS}"
 
 
 def _one_offset_per_encoder(comp: TaskContext, offset: np.ndarray) -> str | None:
     n = len(comp.enc2SI)
     if len(offset) in (0, n):
         return None
-    return f"has {_entries(len(offset))}, enc2SI has {n} (offset must be empty or one per encoder)"
-
-
-def _entries(k: int) -> str:
-    return f"{k} entr{'y' if k == 1 else 'ies'}"
+    return f"has {entries(len(offset))}, enc2SI has {n} (offset must be empty or one per encoder)"
 
 
 #: Counter values below this convert to float exactly (float(value) is what the general

@@ -129,6 +129,10 @@ class BoolChecks:
             taken.add(name)
         self.ports = [comp.add_input(name, "std_msgs/Bool", event=self.event, doc=self.doc) for name in names]
 
+    def clear(self) -> None:
+        """Disarm every check (at start)."""
+        self.armed = set()
+
     def require_connected(self, what: str) -> None:
         """Refuse to start while one is not connected."""
         for port in self.ports:

@@ -114,7 +114,7 @@ class Safety(TaskContext):
         self.tripped = False
         #: Why it tripped (for logs and the console).
         self.trip_reason = ""
-        self.checks.armed = set()
+        self.checks.clear()
         self.stale.clear()
         self._counts = np.zeros(max(self.Nj, 0), dtype=int)
         self._sat_since: list[float | None] = [None] * max(self.Nm, 0)

@@ -66,7 +66,7 @@ class SafetyInterlock(TaskContext):
     def start_hook(self) -> bool:
         self.require(self.in_.connected(), f"{self.name}: input in is not connected")
         self.inputs.require_connected("check")
-        self.inputs.armed = set()
+        self.inputs.clear()
         self.stale.clear()
         self.tripped = False
         self.trip_reason = ""
