@@ -56,7 +56,6 @@ class Engine:
         #: The KeyboardInterrupt (or SIGTERM) that ended a run, if one did.
         self.interrupted: KeyboardInterrupt | None = None
         self.tick_hooks: list[Callable[[float], None]] = []
-        self.exit_hooks: list[Callable[[], None]] = []
         self._scheduled: list[_Scheduled] = []
         self._calls: deque[Callable[[], None]] = deque()  # call_soon: from other threads
         self._seq = 0
@@ -348,16 +347,13 @@ class Engine:
         log.error("t=%.4f s: %s: %s", self.now(), comp.name, message)
 
     def shutdown(self) -> None:
-        """Stop and clean up every component (reverse deployment order), then run exit hooks."""
+        """Stop and clean up every component (reverse deployment order)."""
         for comp in reversed(list(self.components.values())):
             if comp.state in (State.Running, State.RunTimeError):
                 comp.stop()
         for comp in reversed(list(self.components.values())):
             if comp.state == State.Stopped:
                 comp.cleanup()
-        for hook in self.exit_hooks:
-            hook()
-        self.exit_hooks.clear()
 
 
 def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]],
