@@ -256,7 +256,12 @@ class Reporter:
             if s is None:
                 row += [math.nan] * len(cols)
                 continue
-            values = [v for _, v in flatten(port.full_name, s)]
+            if type(s) is np.ndarray and s.dtype.kind == "f" and s.ndim == 1:
+                values = s.tolist()       # the common sample, without building column names
+            elif type(s) is float:
+                values = [s]
+            else:
+                values = [v for _, v in flatten(port.full_name, s)]
             if len(values) != len(cols):
                 self._mismatch(port, len(values), len(cols))
                 values = (values + [math.nan] * len(cols))[:len(cols)]
