@@ -56,18 +56,12 @@ class Polynomials(TaskContext):
         self._source: list[np.ndarray] = []  # the coefficient arrays self.rows was built from
 
     def configure_hook(self) -> bool:
+        # the core keeps a reconfigure's values and removes what is not declared again
         names = [f"coefficients{i + 1}" for i in range(self.vector_size)]
-        for name in self.made:
-            if name not in names:
-                self.properties.pop(name, None)
         for i, name in enumerate(names):
-            kept = getattr(self, name) if name in self.properties else None
-            self.properties.pop(name, None)
             self.add_property(name, "array", [], f"coefficients of element {i + 1}'s polynomial, "
                               f"ascending powers ({self.orders[i] + 1} entries)", unit="out/in^k",
                               check=_coefficient_count(i))
-            if kept is not None:  # a reconfigure keeps the values already set
-                setattr(self, name, kept)
         self.made = names
         return True
 
@@ -105,6 +99,4 @@ class Polynomials(TaskContext):
         self.out.write(np.array(ys))
 
     def cleanup_hook(self) -> None:
-        for name in self.made:
-            self.properties.pop(name, None)
-        self.made = []
+        self.made = []            # the core removes the properties themselves
