@@ -208,8 +208,7 @@ class Console:
                 obj = obj.services[part]
         except (DeployerError, KeyError):
             return []
-        members = [*obj.ports, *obj.properties, *obj.operations, *obj.services]
-        return sorted(f"{head}.{m}" for m in set(members) if m.startswith(tail))
+        return sorted(f"{head}.{m}" for m in set(obj.member_names()) if m.startswith(tail))
 
     def ls(self, name: str) -> None:
         if name or self.cwd is not None:

@@ -26,7 +26,7 @@ import numpy as np
 
 from .errors import DeployerError
 from .ports import InputPort, Port
-from .types import flatten, lookup_type
+from .types import flatten, is_sequence, lookup_type
 
 _HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
 #: A row is handed to the OS once this long (wall seconds) has passed since the last
@@ -181,7 +181,7 @@ def declared_columns(port: Port) -> list[str] | None:
 
 
 def _has_sequence(value: Any) -> bool:
-    if isinstance(value, (list, tuple, np.ndarray)):
+    if is_sequence(value):
         return True
     if is_dataclass(value):
         return any(_has_sequence(getattr(value, f.name)) for f in fields(value))

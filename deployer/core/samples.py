@@ -54,14 +54,14 @@ def conform(comp: TaskContext, port: str, sample: Any, n: int, short: str = PAD)
     elif sample is None:
         comp.report_once(f"{port}:type", f"input {port} received nothing (None), not {n} doubles: "
                          f"{RULE_INVALID}", logging.ERROR)
-        return np.full(n, math.nan)
+        return invalid(n)
     else:
         try:
             x = np.asarray(sample, dtype=float)
         except (TypeError, ValueError):
             comp.report_once(f"{port}:type", f"input {port} received {describe(sample)}, not {n} "
                              f"doubles: {RULE_INVALID}", logging.ERROR)
-            return np.full(n, math.nan)
+            return invalid(n)
         if x.ndim != 1:
             x = x.ravel()
     size = x.size
