@@ -14,7 +14,7 @@ from validate.derivatives import States, estimate_states
 from analysis.errors import InputError
 from validate.fitting import residual
 from validate.model import EffortModel
-from validate.pruning import _free_of, simplify, swap_better
+from validate.pruning import StandIns, _free_of, simplify, swap_better
 from validate.selection import Selection, full_model_noise, select, split_masks
 from validate.separability import mass_or_amplitude, offset_split, swaps
 from validate.statistics import STRUCTURE_RATIO, noise_variance, rms, structure_ratio, test_variance
@@ -189,10 +189,12 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
     if any(c.filtered for c in states.conditioning):
         states = replace(states, test_noise=full_model_noise(states, nominal, fit_mask))
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
+    stand = None
     for _ in range(3):
         # a simpler set can leave room for a cause the richer one had soaked up, and a
         # finding can stand for another that explains the data better: look again
-        swapped_set = swap_better(states, selection)
+        stand = StandIns(states, selection)
+        swapped_set = swap_better(states, selection, stand)
         if swapped_set is not None:
             selection = simplify(states, swapped_set)
         more = select(states, nominal, fit_mask, hold_mask, start=selection)
@@ -204,7 +206,7 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
     ratio = structure_ratio(after, states, fit_mask)
     free = _free_of([step.trial.cause for step in selection.steps])
     cov = covariance(states, selection.extended, free, fit_mask, test_variance(after, states, fit_mask))
-    swapped = swaps(states, selection) if selection.steps else {}
+    swapped = swaps(states, selection, stand) if selection.steps else {}
     extra: dict[str, Any] = {"mass_or_amplitude": mass_or_amplitude(states, selection)}
     if {"offset", "asymmetric_friction"} & {step.trial.cause.name for step in selection.steps}:
         extra["offset_split"] = offset_split(states, selection)

@@ -142,40 +142,56 @@ def simplify(states: States, sel: Selection) -> Selection:
 
 
 
-def stand_ins(states: States, sel: Selection, causes: list[Cause], i: int,
-              skip: set[str] | frozenset[str]) -> Iterator[tuple[Cause, Fit]]:
-    """Every cause not in ``skip`` fitted in the place of ``causes[i]``, next to the others
-    (refitted without it): (cause, fit) pairs, for the swaps here and in separability."""
-    others = causes[:i] + causes[i + 1:]
-    base = _refit(states, _revert(sel.extended, sel.nominal, causes[i]), others, sel.fit_mask)
-    before = residual(base.model, states)
-    for cand in CAUSES:
-        if cand.name in skip:
-            continue
-        if unavailable(cand, states, base.model, {c.name for c in others}) is not None:
-            continue
-        alt = fit_cause(cand, states, base.model, _free_of(others), sel.fit_mask, before)
-        if alt is not None:
-            yield cand, alt
+class StandIns:
+    """Every other cause fitted in the place of each finding of one selection, next to the
+    other findings (refitted without it); made once per finding, since the swaps here and
+    separability.swaps ask for the same fits of the same selection."""
+
+    def __init__(self, states: States, sel: Selection) -> None:
+        self.states, self.sel = states, sel
+        self.causes = [step.trial.cause for step in sel.steps]
+        self._fits: dict[int, list[tuple[Cause, Fit]]] = {}
+
+    def of(self, i: int) -> list[tuple[Cause, Fit]]:
+        """(cause, fit) pairs for finding ``i``, in CAUSES order (findings themselves left out)."""
+        if i not in self._fits:
+            self._fits[i] = list(self._fit(i))
+        return self._fits[i]
+
+    def _fit(self, i: int) -> Iterator[tuple[Cause, Fit]]:
+        states, sel, causes = self.states, self.sel, self.causes
+        others = causes[:i] + causes[i + 1:]
+        names = {c.name for c in causes}
+        base = _refit(states, _revert(sel.extended, sel.nominal, causes[i]), others, sel.fit_mask)
+        before = residual(base.model, states)
+        for cand in CAUSES:
+            if cand.name in names:
+                continue
+            if unavailable(cand, states, base.model, {c.name for c in others}) is not None:
+                continue
+            alt = fit_cause(cand, states, base.model, _free_of(others), sel.fit_mask, before)
+            if alt is not None:
+                yield cand, alt
 
 
-def swap_better(states: States, sel: Selection) -> Selection | None:
+def swap_better(states: States, sel: Selection, stand: StandIns | None = None) -> Selection | None:
     """The findings with one of them swapped for another cause that explains the data
     significantly better (a richer or an equally rich one: a centre-of-mass angle that an
-    offset had stood for over a small range of positions), or None if no swap does."""
+    offset had stood for over a small range of positions), or None if no swap does.
+    ``stand``: the selection's StandIns, if the caller keeps them for later."""
     causes = [step.trial.cause for step in sel.steps]
     if not causes:
         return None
+    stand = stand if stand is not None else StandIns(states, sel)
     final = residual(sel.extended, states)
     rss_full = float(final[sel.fit_mask] @ final[sel.fit_mask])
     noise = test_variance(final, states, sel.fit_mask)
-    names = {c.name for c in causes}
     best: tuple[list[Cause], Fit] | None = None
     for i, cause in enumerate(causes):
         if any(set(cause.absorbs) & set(c.frees) for c in causes[:i]):
             continue
         others = causes[:i] + causes[i + 1:]
-        for cand, alt in stand_ins(states, sel, causes, i, names):
+        for cand, alt in stand.of(i):
             extra = _dof(others + [cand]) - _dof(causes)
             if significant(rss_full, alt.rss, max(extra, 1), noise) and (
                     best is None or alt.rss < best[1].rss):

@@ -37,7 +37,7 @@ from validate.basis import predict
 from validate.derivatives import States
 from validate.fitting import fit, residual
 from validate.model import EffortModel
-from validate.pruning import _dof, _free_of, stand_ins
+from validate.pruning import StandIns, _dof, _free_of
 from validate.selection import Selection
 from validate.statistics import significant, test_variance
 from validate.uncertainty import covariance
@@ -54,21 +54,24 @@ def _not_worse(rss_alt: float, rss_full: float, dof: int, noise: float) -> bool:
     return not significant(rss_alt, rss_full, max(dof, 1), noise)
 
 
-def swaps(states: States, sel: Selection) -> dict[str, dict[str, float]]:
+def swaps(states: States, sel: Selection, stand: StandIns | None = None
+          ) -> dict[str, dict[str, float]]:
     """For each finding, the causes that explain the data as well in its place:
-    {finding: {cause: rms with that cause instead}}."""
+    {finding: {cause: rms with that cause instead}}. ``stand``: the selection's StandIns
+    if swap_better already fitted them."""
+    stand = stand if stand is not None and stand.sel is sel else StandIns(states, sel)
     causes = [step.trial.cause for step in sel.steps]
     final = residual(sel.extended, states)
     rss_full = float(final[sel.fit_mask] @ final[sel.fit_mask])
     noise = test_variance(final, states, sel.fit_mask)
     n = max(int(sel.fit_mask.sum()), 1)
     out: dict[str, dict[str, float]] = {}
-    names = {c.name for c in causes}
     for i, cause in enumerate(causes):
         others = causes[:i] + causes[i + 1:]
         found: dict[str, float] = {}
-        for cand, alt in stand_ins(states, sel, causes, i,
-                                   names | GENERALISES.get(cause.name, frozenset())):
+        for cand, alt in stand.of(i):
+            if cand.name in GENERALISES.get(cause.name, ()):
+                continue
             dof = _dof(causes) - _dof(others + [cand])
             if _not_worse(alt.rss, rss_full, dof, noise):
                 found[cand.name] = math.sqrt(alt.rss / n)
