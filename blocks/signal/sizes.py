@@ -1,4 +1,5 @@
-"""The ``vector_sizes`` property both tracing components share: one whole size >= 1 per input."""
+"""The properties both tracing components share: ``vector_sizes`` (one whole size >= 1 per
+input) and ``filename`` (not empty)."""
 from __future__ import annotations
 
 import math
@@ -20,3 +21,8 @@ def vector_sizes(default: list[float]) -> Property:
     """The declaration: structural (it makes the inputs at configure)."""
     return Property("array", default, "size of each input vector, one entry per input",
                     check=_whole_sizes, structural=True)
+
+
+def trace_filename(default: str, doc: str) -> Property:
+    """The file a tracing component writes: any path but the empty one."""
+    return Property("string", default, doc, check=lambda comp, v: "is empty" if v == "" else None)

@@ -10,7 +10,7 @@ from deployer.core import InputPort, LifecycleError, NewData, Property, TaskCont
 from deployer.core.files import output_path
 from deployer.core.samples import conform
 
-from .sizes import vector_sizes
+from .sizes import trace_filename, vector_sizes
 
 log = logging.getLogger("deployer")
 
@@ -49,8 +49,7 @@ class TraceCrash(TaskContext):
 
     vector_sizes = vector_sizes([])
     buffersize = Property("int", 16384, "number of rows kept: the last ones before stop", min=1)
-    filename = Property("string", "data.txt", "file written at stop (tab-separated text)",
-                        check=lambda comp, v: "is empty" if v == "" else None)
+    filename = trace_filename("data.txt", "file written at stop (tab-separated text)")
     Ts = Property("double", 0.001, "time step between rows in the file's Time column", unit="s",
                   positive=True)
 

@@ -9,7 +9,7 @@ from deployer.core.files import output_path
 from deployer.core.recorder import CsvLog, port_sample
 from deployer.core.samples import conform
 
-from .sizes import vector_sizes
+from .sizes import trace_filename, vector_sizes
 
 
 @component("Signal::Tracing")
@@ -31,8 +31,7 @@ class Tracing(TaskContext):
 
     vector_sizes = vector_sizes([1.0])
     buffersize = Property("double", 0.0, "maximum number of rows recorded (0: unbounded)", min=0.0)
-    filename = Property("string", "tracing.csv", "CSV file written",
-                        check=lambda comp, v: "is empty" if v == "" else None)
+    filename = trace_filename("tracing.csv", "CSV file written")
     Ts = Property("double", 0.001, "sampling time of the traced loop (kept for compatibility)", unit="s")
 
     def __init__(self, name: str) -> None:
