@@ -9,8 +9,11 @@ state space with feedthrough); gain 1.5; clip at +-1000; the plant ``m x'' + c x
 Implementations, all run in this process one after the other:
 
 - ``framework_vector``: 10 components on 4-vectors (reference, plant, error, P gain,
-  integrator, I gain, PI sum, low-pass, gain, clip), every one periodic at 1 kHz;
+  integrator, I gain, PI sum, low-pass, gain, clip), every one periodic at 1 kHz, run
+  as one compiled kernel (warm: its compilation is cached and not timed);
 - ``framework_scalar``: the same as 40 components on doubles (4 chains of 10);
+- ``framework_vector_interpreted``, ``framework_scalar_interpreted``: the same
+  components with ``jit=False`` (``--no-jit``), their steps called from Python;
 - ``plain_python``: a hand-written loop over floats, the practical limit of Python;
 - ``bdsim_vector``, ``bdsim_scalar``: bdsim's discrete-time blocks (when installed).
 
@@ -31,7 +34,8 @@ from typing import Any
 import numpy as np
 import scipy.signal
 
-from deployer.core import Activity, Engine, Input, NoData, Output, TaskContext, connect
+from deployer.core import Activity, Engine, Input, Output, TaskContext, connect
+from deployer.core.kernel import Kernel, KernelComponent
 
 DT = 1e-3                        # [s] the loop period
 CHANNELS = 4
@@ -100,118 +104,112 @@ def plain_python(ticks: int, record: bool = False) -> tuple[np.ndarray, list[lis
 
 
 # -- the framework's blocks ----------------------------------------------------------------
+# Each block's maths is written once, as a compilable step (deployer/core/kernel.py) on
+# arrays: 4 entries for the vector loop, 1 for the scalar one. The engine runs the graph as
+# one numba kernel, or interpreted with ``jit=False``.
 def _blocks(kind: str) -> dict[str, type[TaskContext]]:
     """The peer loop's components for port type ``kind`` ("doubles" or "double")."""
-    vector = kind == "doubles"
+    size = CHANNELS if kind == "doubles" else None
 
-    class Reference(TaskContext):
+    class Reference(KernelComponent):
         """A constant reference."""
-        out = Output(kind)
+        out = Output(kind, size=size)
+        kernel = Kernel(params=("value",))
 
-        def update_hook(self) -> None:
-            self.out.write(self.value)
+        @staticmethod
+        def step_kernel(p, x, flow, out):  # type: ignore[no-untyped-def]
+            for i in range(out.size):
+                out[i] = p[i]
+            return 0
 
-    class Sum(TaskContext):
+    class Sum(KernelComponent):
         """out = a + sign * b."""
-        a = Input(kind)
-        b = Input(kind)
-        out = Output(kind)
+        a = Input(kind, size=size)
+        b = Input(kind, size=size)
+        out = Output(kind, size=size)
         sign = 1.0
+        kernel = Kernel(params=("sign",))
 
-        def update_hook(self) -> None:
-            _, a = self.a.read()
-            _, b = self.b.read()
-            self.out.write(a - b if self.sign < 0 else a + b)
+        @staticmethod
+        def step_kernel(p, x, flow, a, b, out):  # type: ignore[no-untyped-def]
+            for i in range(out.size):
+                out[i] = a[i] - b[i] if p[0] < 0 else a[i] + b[i]
+            return 0
 
-    class Gain(TaskContext):
+    class Gain(KernelComponent):
         """out = k * in."""
-        in_ = Input(kind, name="in")
-        out = Output(kind)
+        in_ = Input(kind, name="in", size=size)
+        out = Output(kind, size=size)
         k = 1.0
+        kernel = Kernel(params=("k",))
 
-        def update_hook(self) -> None:
-            _, x = self.in_.read()
-            self.out.write(self.k * x)
+        @staticmethod
+        def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+            for i in range(out.size):
+                out[i] = p[0] * u[i]
+            return 0
 
-    class Integrator(TaskContext):
+    class Integrator(KernelComponent):
         """out = xi; then xi += dt * in (forward Euler)."""
-        in_ = Input(kind, name="in")
-        out = Output(kind)
+        in_ = Input(kind, name="in", size=size)
+        out = Output(kind, size=size)
+        kernel = Kernel(params=("dt",), state=("xi",))
+        dt = DT
 
-        def update_hook(self) -> None:
-            _, e = self.in_.read()
-            self.out.write(self.xi)
-            self.xi = self.xi + DT * e
+        @staticmethod
+        def step_kernel(p, x, flow, e, out):  # type: ignore[no-untyped-def]
+            for i in range(out.size):
+                out[i] = x[i]
+                x[i] = x[i] + p[0] * e[i]
+            return 0
 
-    class Clip(TaskContext):
-        """out = in clipped to +-LIMIT."""
-        in_ = Input(kind, name="in")
-        out = Output(kind)
+    class Clip(KernelComponent):
+        """out = in clipped to +-limit."""
+        in_ = Input(kind, name="in", size=size)
+        out = Output(kind, size=size)
+        kernel = Kernel(params=("limit",))
+        limit = LIMIT
 
-        def update_hook(self) -> None:
-            _, x = self.in_.read()
-            if vector:
-                self.out.write(np.minimum(np.maximum(x, -LIMIT), LIMIT))
-            else:
-                self.out.write(-LIMIT if x < -LIMIT else LIMIT if x > LIMIT else x)
+        @staticmethod
+        def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+            for i in range(out.size):
+                out[i] = -p[0] if u[i] < -p[0] else p[0] if u[i] > p[0] else u[i]
+            return 0
 
-    class LowPass(TaskContext):
+    class LowPass(KernelComponent):
         """The Butterworth state space: out = C z + D in; z = A z + B in."""
-        in_ = Input(kind, name="in")
-        out = Output(kind)
+        in_ = Input(kind, name="in", size=size)
+        out = Output(kind, size=size)
+        kernel = Kernel(params=("abcd",), state=("z1", "z2"))
 
-        def update_hook(self) -> None:
-            a11, a12, a21, a22, b1, b2, c1, c2, d = self.abcd
-            _, u = self.in_.read()
-            z1, z2 = self.z1, self.z2
-            self.out.write(c1 * z1 + c2 * z2 + d * u)
-            self.z1 = a11 * z1 + a12 * z2 + b1 * u
-            self.z2 = a21 * z1 + a22 * z2 + b2 * u
+        @staticmethod
+        def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+            n = out.size
+            for i in range(n):
+                z1, z2 = x[i], x[n + i]
+                out[i] = p[6] * z1 + p[7] * z2 + p[8] * u[i]
+                x[i] = p[0] * z1 + p[1] * z2 + p[4] * u[i]
+                x[n + i] = p[2] * z1 + p[3] * z2 + p[5] * u[i]
+            return 0
 
-    class Plant(TaskContext):
+    class Plant(KernelComponent):
         """The ZOH mass-spring-damper: x = A x + B F (last tick's force); out = C x."""
         feedthrough = False
-        force = Input(kind)
-        out = Output(kind)
+        force = Input(kind, size=size)
+        out = Output(kind, size=size)
+        kernel = Kernel(params=("abc",), state=("x", "v"))
 
-        def update_hook(self) -> None:
-            a11, a12, a21, a22, b1, b2, c1, c2 = self.abc
-            status, f = self.force.read()
-            x, v = self.x, self.v
-            if status != NoData:
-                self.x, self.v = x, v = a11 * x + a12 * v + b1 * f, a21 * x + a22 * v + b2 * f
-            self.out.write(c1 * x + c2 * v)
+        @staticmethod
+        def step_kernel(p, s, flow, f, out):  # type: ignore[no-untyped-def]
+            n = out.size
+            for i in range(n):
+                x, v = s[i], s[n + i]
+                if flow[0] != 0:      # NoData: no force yet
+                    x, v = p[0] * x + p[1] * v + p[4] * f[i], p[2] * x + p[3] * v + p[5] * f[i]
+                    s[i], s[n + i] = x, v
+                out[i] = p[6] * x + p[7] * v
+            return 0
 
-    # On 4-vectors the two state spaces compute element by element on floats, as the
-    # library's components do: numpy costs about a microsecond a call on 4 entries, and
-    # each would make 15 calls a tick. Their states are lists of floats. (Classes of
-    # their own: the comprehensions would turn the scalar hooks' locals into cells.)
-    class VectorLowPass(LowPass):
-        """LowPass on 4-vectors."""
-
-        def update_hook(self) -> None:
-            a11, a12, a21, a22, b1, b2, c1, c2, d = self.abcd
-            _, u = self.in_.read()
-            z1, z2, us = self.z1, self.z2, u.tolist()
-            self.out.write(np.array([c1 * p + c2 * q + d * w for p, q, w in zip(z1, z2, us)]))
-            self.z1 = [a11 * p + a12 * q + b1 * w for p, q, w in zip(z1, z2, us)]
-            self.z2 = [a21 * p + a22 * q + b2 * w for p, q, w in zip(z1, z2, us)]
-
-    class VectorPlant(Plant):
-        """Plant on 4-vectors."""
-
-        def update_hook(self) -> None:
-            a11, a12, a21, a22, b1, b2, c1, c2 = self.abc
-            status, f = self.force.read()
-            x, v = self.x, self.v
-            if status != NoData:
-                fs = f.tolist()
-                self.x, self.v = x, v = ([a11 * p + a12 * q + b1 * w for p, q, w in zip(x, v, fs)],
-                                         [a21 * p + a22 * q + b2 * w for p, q, w in zip(x, v, fs)])
-            self.out.write(np.array([c1 * p + c2 * q for p, q in zip(x, v)]))
-
-    if vector:
-        LowPass, Plant = VectorLowPass, VectorPlant  # noqa: F811 (named for the chain)
     return {"Reference": Reference, "Sum": Sum, "Gain": Gain, "Integrator": Integrator, "Clip": Clip,
             "LowPass": LowPass, "Plant": Plant}
 
@@ -219,8 +217,8 @@ def _blocks(kind: str) -> dict[str, type[TaskContext]]:
 class FrameworkLoop:
     """The peer loop deployed on an Engine: 10 blocks on 4-vectors, or 40 on doubles."""
 
-    def __init__(self, vector: bool) -> None:
-        self.engine = Engine()
+    def __init__(self, vector: bool, jit: bool = True) -> None:
+        self.engine = Engine(jit=jit)
         self.vector = vector
         k = coefficients()
         blocks = _blocks("doubles" if vector else "double")
@@ -262,16 +260,15 @@ class FrameworkLoop:
 
     def run(self, ticks: int, record: bool = False) -> tuple[np.ndarray, list[list[float]]]:
         """Run ``ticks`` ticks; return (final states (4, 5), plant outputs per tick)."""
-        step = self.engine.step
+        run = self.engine.run
         ys: list[list[float]] = []
-        if record:
+        if record:   # a tick per call, so that every tick's output can be read
             plants = [p for p, _, _ in self.chains]
             for _ in range(ticks):
-                step()
+                run(DT)
                 ys.append([float(v) for p in plants for v in np.atleast_1d(p.out.last)])
         else:
-            for _ in range(ticks):
-                step()
+            run(ticks * DT)
         return self.states(), ys
 
     def states(self) -> np.ndarray:
@@ -282,10 +279,10 @@ class FrameworkLoop:
         return np.concatenate(cols, axis=1).T
 
 
-def framework(vector: bool) -> Callable[[int, bool], tuple[np.ndarray, list[list[float]]]]:
+def framework(vector: bool, jit: bool = True) -> Callable[[int, bool], tuple[np.ndarray, list[list[float]]]]:
     """A runner ``(ticks, record) -> (states, outputs)`` on a freshly deployed loop."""
     def run(ticks: int, record: bool = False) -> tuple[np.ndarray, list[list[float]]]:
-        return FrameworkLoop(vector).run(ticks, record)
+        return FrameworkLoop(vector, jit).run(ticks, record)
     return run
 
 
@@ -392,13 +389,15 @@ def bdsim_runner(vector: bool) -> Callable[[int, bool], tuple[np.ndarray, list[l
     return run
 
 
-IMPLEMENTATIONS = ("framework_vector", "framework_scalar", "plain_python", "bdsim_vector", "bdsim_scalar")
+IMPLEMENTATIONS = ("framework_vector", "framework_scalar", "framework_vector_interpreted",
+                   "framework_scalar_interpreted", "plain_python", "bdsim_vector", "bdsim_scalar")
 
 
 def runners() -> dict[str, Callable[[int, bool], tuple[np.ndarray, list[list[float]]]]]:
     """Every implementation available here, by name."""
     out = {"framework_vector": framework(True), "framework_scalar": framework(False),
-           "plain_python": plain_python}
+           "framework_vector_interpreted": framework(True, False),
+           "framework_scalar_interpreted": framework(False, False), "plain_python": plain_python}
     if bdsim_available():
         out["bdsim_vector"] = bdsim_runner(True)
         out["bdsim_scalar"] = bdsim_runner(False)
@@ -433,7 +432,7 @@ def measure(duration: float = 10.0, repeat: int = 3, check_seconds: float = 1.0)
         best = float("inf")
         for _ in range(1 if name.startswith("bdsim") else repeat):
             if name.startswith("framework"):
-                loop = FrameworkLoop(name == "framework_vector")
+                loop = FrameworkLoop(name.startswith("framework_vector"), not name.endswith("interpreted"))
                 t0 = time.perf_counter()
                 states, _ = loop.run(ticks)
             else:
@@ -447,8 +446,10 @@ def measure(duration: float = 10.0, repeat: int = 3, check_seconds: float = 1.0)
                            "max_difference": max(trajectory_diff, final_diff)}
     out.update(tps)
     fw = max(tps["framework_vector"], tps["framework_scalar"])
-    out["plain_over_framework_vector"] = tps["plain_python"] / tps["framework_vector"]
-    out["plain_over_framework_scalar"] = tps["plain_python"] / tps["framework_scalar"]
+    out["framework_vector_over_plain"] = tps["framework_vector"] / tps["plain_python"]
+    out["framework_scalar_over_plain"] = tps["framework_scalar"] / tps["plain_python"]
+    out["plain_over_interpreted_vector"] = tps["plain_python"] / tps["framework_vector_interpreted"]
+    out["plain_over_interpreted_scalar"] = tps["plain_python"] / tps["framework_scalar_interpreted"]
     if "bdsim_vector" in tps:
         out["framework_vector_over_bdsim_vector"] = tps["framework_vector"] / tps["bdsim_vector"]
         out["framework_scalar_over_bdsim_scalar"] = tps["framework_scalar"] / tps["bdsim_scalar"]
@@ -464,9 +465,11 @@ def report(f: dict[str, Any]) -> str:
             lines.append(f"  {name:18s} {f['ticks_per_second'][name]:12.0f} ticks/s")
         else:
             lines.append(f"  {name:18s} {'(bdsim not installed: pip install bdsim)':>12s}")
-    lines.append(f"  plain Python / framework: vector {f['plain_over_framework_vector']:.1f} x, "
-                 f"scalar {f['plain_over_framework_scalar']:.1f} x   (target: within 3 x)")
+    lines.append(f"  compiled framework / plain Python: vector {f['framework_vector_over_plain']:.1f} x, "
+                 f"scalar {f['framework_scalar_over_plain']:.1f} x   (target: at least 2 x)")
+    lines.append(f"  plain Python / interpreted framework: vector {f['plain_over_interpreted_vector']:.1f} x, "
+                 f"scalar {f['plain_over_interpreted_scalar']:.1f} x")
     if "framework_vector_over_bdsim_vector" in f:
-        lines.append(f"  framework / bdsim: vector {f['framework_vector_over_bdsim_vector']:.1f} x, "
-                     f"scalar {f['framework_scalar_over_bdsim_scalar']:.1f} x   (target: at least 10 x)")
+        lines.append(f"  compiled framework / bdsim: vector {f['framework_vector_over_bdsim_vector']:.1f} x, "
+                     f"scalar {f['framework_scalar_over_bdsim_scalar']:.1f} x   (target: at least 100 x)")
     return "\n".join(lines)

@@ -106,6 +106,9 @@ def _parser() -> argparse.ArgumentParser:
                    help="simulated (or wall) seconds to run (default: until a component asks to end, "
                         "or Ctrl-C)")
     p.add_argument("--realtime", action="store_true", help="pace ticks on the wall clock and report jitter")
+    p.add_argument("--no-jit", action="store_true",
+                   help="run every component interpreted, never as a compiled kernel (for debugging; "
+                        "also DEPLOYER_NO_JIT=1)")
     p.add_argument("--seed", type=int, default=0, help="seed of every random source and of the simulation")
     p.add_argument("--DeployerName", default=None, metavar="NAME",
                    help="name of the deployer component (default Deployer; SERGIO's launch files use HARDWARE)")
@@ -255,7 +258,7 @@ def _main(args: argparse.Namespace, setup: Any = None) -> int:
         return 2
     from .script.errors import ScriptError
     session = Session(args.DeployerName or "Deployer", seed=args.seed, realtime=args.realtime,
-                      wait_duration=args.duration)
+                      jit=False if args.no_jit else None, wait_duration=args.duration)
     if args.profile is not None:
         session.engine.start_profile()
     if not args.quiet:

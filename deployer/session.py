@@ -88,13 +88,14 @@ class Session:
     ``name`` is the deployer component's name (SERGIO's launch files use HARDWARE),
     ``seed`` the seed of every random source and simulation, ``realtime`` paces the
     ticks on the wall clock, ``fused`` runs the generated schedule (False: the plain
-    loop, for debugging; both make the same calls).
+    loop, for debugging; both make the same calls), ``jit`` runs a schedule of compilable
+    steps as one numba kernel (False: interpreted; default: unless DEPLOYER_NO_JIT is set).
     """
 
     def __init__(self, name: str = "Deployer", *, seed: int = 0, realtime: bool = False,
-                 fused: bool = True, wait_duration: float | None = None,
+                 fused: bool = True, jit: bool | None = None, wait_duration: float | None = None,
                  out: Callable[[str], None] | None = None) -> None:
-        self.engine = Engine(realtime=realtime, fused=fused)
+        self.engine = Engine(realtime=realtime, fused=fused, jit=jit)
         self.engine.seed = seed
         self.deployer = Deployer(name, self.engine, out=out)
         self.interpreter = Interpreter(self.deployer, on_wait=self._nested_wait)

@@ -20,6 +20,7 @@ import networkx as nx
 
 from .activity import Activity
 from .clock import RealtimeClock, SimClock
+from .compiled import CompiledPlan, handle_status, jit_wanted, live_refusal, refusal
 from .component import NEVER, TaskContext
 from .errors import ScheduleError, Terminated
 from .lifecycle import State
@@ -43,11 +44,17 @@ class _Scheduled:
 class Engine:
     """Owns the components, the clock, the topic bus and the schedule."""
 
-    def __init__(self, realtime: bool = False, fused: bool = True) -> None:
+    def __init__(self, realtime: bool = False, fused: bool = True, jit: bool | None = None) -> None:
         self.components: dict[str, TaskContext] = {}
         #: Run the schedule as one generated function (the default) or as the plain loop
         #: over the plan; both make the same calls in the same order.
         self.fused = fused
+        #: Run a schedule of compilable steps as one numba kernel (deployer/core/compiled.py);
+        #: default: unless DEPLOYER_NO_JIT is set. ``jit_refusal`` says why it did not.
+        self.jit = jit_wanted() if jit is None else jit
+        self.jit_refusal = ""
+        self._compiled: CompiledPlan | None = None
+        self._shape_refusal: str | None = None   # refusal() of the current plan, once
         self._tick: Callable[[int], None] | None = None
         self.clock: SimClock = RealtimeClock() if realtime else SimClock()
         self.topics = TopicBus()
@@ -105,6 +112,8 @@ class Engine:
     def invalidate(self) -> None:
         """Forget the schedule; it is rebuilt before the next tick."""
         self._plan = None
+        self._compiled = None
+        self._shape_refusal = None
 
     # -- schedule ----------------------------------------------------------------------
     def dataflow_graph(self) -> nx.DiGraph:
@@ -314,8 +323,10 @@ class Engine:
                 if end is not None and self.now() >= end - 1e-12:
                     self.finish_reason = f"duration of {duration:g} s reached"
                     break
-                self.step()
-                if progress is not None and clock.tick % 100 == 0:
+                before = clock.tick
+                if not self._run_compiled(end):
+                    self.step()
+                if progress is not None and clock.tick // 100 != before // 100:
                     expected = self.expected_end
                     progress.update(self.now(), end if end is not None or expected is None
                                     else expected)
@@ -326,6 +337,51 @@ class Engine:
             if progress is not None:
                 progress.close()
         return self.finish_reason
+
+    #: The most ticks one kernel call runs: Ctrl-C and the progress line wait for it.
+    CHUNK = 50_000
+
+    def _run_compiled(self, end: float | None) -> int:
+        """Run a chunk of ticks as one kernel when the schedule allows it; return how many
+        ran (0: it did not, and the interpreted tick runs instead)."""
+        if not self.jit or self.clock.realtime or self.profile is not None or self.tick_hooks \
+                or self._calls:
+            return 0
+        if self._plan is None:
+            self._build_plan()
+        if self._shape_refusal is None:
+            self._shape_refusal = refusal(self._plan)  # type: ignore[arg-type]
+        why = self._shape_refusal or live_refusal(self._plan)  # type: ignore[arg-type]
+        if why:
+            if why != self.jit_refusal:
+                log.debug("the schedule runs interpreted: %s", why)
+                self.jit_refusal = why
+            return 0
+        self.jit_refusal = ""
+        clock = self.clock
+        k0 = clock.tick
+        ticks = self.CHUNK
+        limits = [s.time for s in self._scheduled[:1]] + ([] if end is None else [end])
+        for limit in limits:      # stop before the tick at which the loop would stop
+            ticks = min(ticks, _ticks_before(clock.dt_ns, k0, limit))
+        if ticks <= 0:
+            return 0
+        try:
+            if self._compiled is None:
+                self._compiled = CompiledPlan(self._plan)  # type: ignore[arg-type]
+            done, codes = self._compiled.run(k0, ticks)
+        except Exception as exc:  # noqa: BLE001 - the Python side is as before the chunk
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            self._shape_refusal = f"the compiled schedule failed ({type(exc).__name__}: {first})"
+            log.warning("%s; the run goes on interpreted", self._shape_refusal)
+            self._compiled = None
+            return 0
+        clock.tick += done
+        if codes:           # handled in the tick that returned them, as the hook would
+            clock.tick -= 1
+            handle_status(codes)
+            clock.tick += 1
+        return done
 
     def request_finish(self, who: str, reason: str = "") -> None:
         """Ask the engine to end the run after the current tick."""
@@ -354,6 +410,17 @@ class Engine:
         for comp in reversed(list(self.components.values())):
             if comp.state == State.Stopped:
                 comp.cleanup()
+
+
+def _ticks_before(dt_ns: int, k0: int, t: float) -> int:
+    """How many ticks from tick ``k0`` start before time ``t`` (as the run loop and the
+    scheduled statements compare it, within 1e-12 s)."""
+    n = max(0, math.ceil((t - 1e-12) * 1e9 / dt_ns) - k0)
+    while n > 0 and (k0 + n - 1) * dt_ns / 1e9 >= t - 1e-12:
+        n -= 1
+    while (k0 + n) * dt_ns / 1e9 < t - 1e-12:
+        n += 1
+    return n
 
 
 def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]],

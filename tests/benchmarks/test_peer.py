@@ -8,6 +8,7 @@ import pytest
 import scipy.signal
 
 import peer
+from deployer.core.compiled import numba_available
 
 TICKS = 300
 
@@ -17,9 +18,14 @@ def plain():
     return peer.plain_python(TICKS, record=True)
 
 
+@pytest.mark.parametrize("jit", [True, False], ids=["compiled", "interpreted"])
 @pytest.mark.parametrize("vector", [True, False], ids=["vector", "scalar"])
-def test_framework_loops_agree_with_the_plain_loop(plain, vector):
-    states, ys = peer.framework(vector)(TICKS, True)
+def test_framework_loops_agree_with_the_plain_loop(plain, vector, jit):
+    loop = peer.FrameworkLoop(vector, jit)
+    states, ys = loop.run(TICKS, True)
+    if jit and numba_available():
+        assert loop.engine.jit_refusal == ""
+        assert loop.engine._compiled is not None          # it did run as one kernel
     assert len(ys) == TICKS
     assert np.max(np.abs(np.array(ys) - np.array(plain[1]))) <= peer.TOLERANCE
     assert np.max(np.abs(states - plain[0])) <= peer.TOLERANCE

@@ -1,0 +1,164 @@
+"""A component's per-tick maths written once, as a compilable ``step`` function.
+
+A ``KernelComponent`` declares its maths as a plain function in numba's subset,
+
+    @staticmethod
+    def step(p, x, flow, in1, ..., out1, ...) -> int
+
+where ``p`` holds the parameters and ``x`` the state (flat float64 arrays, in the order
+the class's ``kernel = Kernel(params=..., state=...)`` names their attributes), ``flow``
+the inputs' FlowStatus (NoData 0, OldData 1, NewData 2), then one float64 array per
+input port and one per output port, in declaration order (a ``double`` is an array of
+one). The function writes every output and returns a status code: 0 for a normal tick,
+anything else for the component's ``on_status`` to turn into a message, a trip or the
+Exception state.
+
+The same function runs in both modes. Interpreted (``--no-jit``), this module's
+``update_hook`` packs the ports and attributes into arrays, calls it and unpacks them.
+Compiled, the engine inlines it into one kernel for the whole graph
+(deployer/core/compiled.py), and packs and unpacks only between chunks of ticks. The
+shell (lifecycle, properties, operations, messages) stays Python.
+"""
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any, ClassVar
+
+import numpy as np
+
+from .component import TaskContext
+from .errors import LifecycleError
+from .ports import InputPort, NoData, OutputPort
+
+#: Port types a kernel carries, as float64 arrays.
+KERNEL_TYPES = ("double", "doubles")
+
+
+@dataclass(frozen=True)
+class Kernel:
+    """Which attributes make a KernelComponent's parameter and state arrays, in order.
+    Each attribute is a float or a sequence of floats."""
+
+    params: tuple[str, ...] = ()
+    state: tuple[str, ...] = ()
+
+
+def flatten(values: list[Any]) -> np.ndarray:
+    """Floats and sequences of floats, end to end, as one float64 array."""
+    try:        # floats only: one call (the interpreted mode packs every tick)
+        return np.array(values, dtype=float).ravel()
+    except (TypeError, ValueError):
+        pass
+    return np.concatenate([np.atleast_1d(np.asarray(v, dtype=float)).ravel() for v in values])
+
+
+def unflatten(flat: np.ndarray, like: list[Any]) -> list[Any]:
+    """``flat`` cut back into the shapes of ``like``: a float stays a float, a list a list
+    of floats, an array an array."""
+    out, at = [], 0
+    for v in like:
+        if isinstance(v, (float, int)) and not isinstance(v, bool):
+            out.append(flat.item(at))
+            at += 1
+            continue
+        n = int(np.size(v))
+        piece = flat[at:at + n]
+        out.append(piece.tolist() if isinstance(v, (list, tuple)) else piece.reshape(np.shape(v)).copy())
+        at += n
+    return out
+
+
+class KernelComponent(TaskContext):
+    """A component whose update is its ``step`` function (see the module's docstring)."""
+
+    kernel: ClassVar[Kernel] = Kernel()
+
+    @staticmethod
+    def step_kernel(p: np.ndarray, x: np.ndarray, flow: np.ndarray, *ports: np.ndarray) -> int:
+        """The per-tick maths (override; numba subset)."""
+        raise NotImplementedError
+
+    def on_status(self, code: int) -> None:
+        """Turn a nonzero status code of ``step_kernel`` into its rule (override). By
+        default the component enters the Exception state."""
+        raise LifecycleError(f"{self.name}: step returned status {code}")
+
+    # -- the layout, shared with the compiled graph ---------------------------------------
+    def kernel_inputs(self) -> list[InputPort]:
+        """The input ports the step takes, in declaration order."""
+        return [p for p in self.all_ports() if isinstance(p, InputPort)]
+
+    def kernel_outputs(self) -> list[OutputPort]:
+        """The output ports the step writes, in declaration order."""
+        return [p for p in self.all_ports() if isinstance(p, OutputPort)]
+
+    def port_size(self, port: InputPort | OutputPort) -> int:
+        """The number of floats ``port`` carries (1 for a double)."""
+        if port.type == "double":
+            return 1
+        size = port.size
+        if size is None:
+            last = port.last
+            size = int(np.size(last)) if last is not None else None
+        if size is None:
+            raise LifecycleError(f"{port.full_name}: the step needs its size, which is not known "
+                                 "(declare it with size=...)")
+        return int(size)
+
+    def pack_params(self) -> np.ndarray:
+        """The parameter array from the attributes."""
+        return flatten([getattr(self, a) for a in self.kernel.params])
+
+    def pack_state(self) -> np.ndarray:
+        """The state array from the attributes."""
+        return flatten([getattr(self, a) for a in self.kernel.state])
+
+    def unpack_state(self, x: np.ndarray) -> None:
+        """Write the state array back into the attributes, in their own shapes."""
+        names = self.kernel.state
+        for name, value in zip(names, unflatten(x, [getattr(self, a) for a in names])):
+            setattr(self, name, value)
+
+    def output_sample(self, port: OutputPort, value: np.ndarray) -> Any:
+        """What ``port.write`` takes for the step's array: a float for a double, a copy
+        for doubles."""
+        return float(value[0]) if port.type == "double" else value.copy()
+
+    # -- the interpreted mode ---------------------------------------------------------------
+    def update_hook(self) -> None:
+        """Run ``step_kernel`` once on arrays made from the ports and attributes."""
+        inputs = self.kernel_inputs()
+        flow = np.zeros(len(inputs), dtype=np.int64)
+        arrays = []
+        for i, port in enumerate(inputs):
+            status, sample = port.read()
+            flow[i] = int(status)
+            n = self.port_size(port)
+            arr = np.zeros(n)
+            if status != NoData:
+                values = np.atleast_1d(np.asarray(sample, dtype=float)).ravel()
+                arr[:min(n, values.size)] = values[:n]
+            arrays.append(arr)
+        outputs = self.kernel_outputs()
+        outs = [np.zeros(self.port_size(p)) for p in outputs]
+        x = self.pack_state()
+        code = int(self.step_kernel(self.pack_params(), x, flow, *arrays, *outs))
+        self.unpack_state(x)
+        for port, arr in zip(outputs, outs):
+            port.write(self.output_sample(port, arr))
+        if code:
+            self.on_status(code)
+
+
+def step_of(cls: type) -> Callable[..., int] | None:
+    """The plain function behind a KernelComponent class's step, or None for any other."""
+    if not (isinstance(cls, type) and issubclass(cls, KernelComponent)):
+        return None
+    fn = None
+    for klass in cls.__mro__:
+        if "step_kernel" in klass.__dict__:
+            fn = klass.__dict__["step_kernel"]
+            break
+    fn = getattr(fn, "__func__", fn)
+    return None if fn is getattr(KernelComponent.step_kernel, "__func__", None) else fn
