@@ -3,18 +3,18 @@
 ``Session`` runs a deployment from Python (the ``deployer`` command uses it too);
 ``deployer.testing`` is the harness for testing one component.
 """
-from importlib.metadata import PackageNotFoundError, version
-
-try:
-    __version__ = version("sergio-deployer")
-except PackageNotFoundError:  # a checkout that was never installed
-    __version__ = "0+unknown"
 
 
-def __getattr__(name: str):  # Session imports the script interpreter: only when asked for
+def __getattr__(name: str):  # each only when asked for: Session imports the interpreter
     if name in ("Session", "RunLog"):
         from . import session
         return getattr(session, name)
+    if name == "__version__":   # reading the installed metadata costs milliseconds
+        from importlib.metadata import PackageNotFoundError, version
+        try:
+            return version("sergio-deployer")
+        except PackageNotFoundError:  # a checkout that was never installed
+            return "0+unknown"
     raise AttributeError(f"module 'deployer' has no attribute {name!r}")
 
 

@@ -13,7 +13,6 @@ from typing import Any
 from .core.activity import Activity
 from .core.component import TaskContext
 from .core.engine import Engine
-from .core.lifecycle import State
 from .core.errors import DeployerError, not_found
 from .core.ports import ConnPolicy, Port, connect
 from .core.registry import component_type, component_types
@@ -131,7 +130,7 @@ class Deployer(TaskContext):
     def unload_component(self, name: str) -> bool:
         """Remove a stopped component."""
         comp = self.get_component(name)
-        if comp.state in (State.Running, State.RunTimeError):
+        if comp.is_running:
             raise DeployerError(f"cannot unload {name}: it is running")
         self.engine_.remove(name)
         self.peers.pop(name, None)

@@ -255,7 +255,7 @@ class Session:
         if names is None:
             return [p for c in self.engine.components.values() for p in c.all_ports() if p.direction == "out"]
         if isinstance(names, str):
-            names = [n for n in names.split(",")]
+            names = names.split(",")
         return [self.port(n.strip()) for n in names if n.strip()]
 
     def _every(self, period: float | None) -> int:

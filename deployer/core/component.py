@@ -7,13 +7,12 @@ import math
 import traceback
 from typing import TYPE_CHECKING, Any, ClassVar
 
-import numpy as np
 
 from .errors import DeployerError, LifecycleError
 from .lifecycle import ALLOWED, State
 from .operations import operation
 from .ports import Decl, Input, Output
-from .properties import Property, PropertySlot
+from .properties import Property, PropertySlot, same_value
 from .service import Service
 
 if TYPE_CHECKING:
@@ -234,7 +233,7 @@ class TaskContext(Service):
         self.made_at_configure = declared
         self.configured_with_stale.clear()
         for name, value in self.pinned.items():    # --set of a property configure made
-            if name in self.properties and not _same_value(self.properties[name].get(), value):
+            if name in self.properties and not same_value(self.properties[name].get(), value):
                 self.properties[name].set(value)
         return ok
 
@@ -373,7 +372,7 @@ class TaskContext(Service):
             "configure": self.configure, "start": self.start, "stop": self.stop,
             "cleanup": self.cleanup, "recover": self.recover, "error": self.error,
             "activate": lambda: self.state >= State.Stopped,
-            "isRunning": lambda: self.state in (State.Running, State.RunTimeError),
+            "isRunning": lambda: self.is_running,
             "isConfigured": lambda: self.state >= State.Stopped,
             "isActive": lambda: self.state >= State.PreOperational,
             "inException": lambda: self.state == State.Exception,
@@ -393,7 +392,7 @@ class TaskContext(Service):
 
     def _update_op(self) -> bool:
         self.step()
-        return self.state in (State.Running, State.RunTimeError)
+        return self.is_running
 
     def report_once(self, key: str, message: str, level: int = logging.WARNING,
                     until: str = "start") -> bool:
@@ -427,13 +426,6 @@ class TaskContext(Service):
 
     def __repr__(self) -> str:
         return f"<{self.type_name} {self.name} {self.state.name}>"
-
-
-def _same_value(a: Any, b: Any) -> bool:
-    try:
-        return bool(np.array_equal(np.asarray(a, dtype=object), np.asarray(b, dtype=object)))
-    except Exception:
-        return False
 
 
 __all__ = ["TaskContext", "Property", "Input", "Output", "operation", "State"]

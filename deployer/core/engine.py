@@ -97,7 +97,7 @@ class Engine:
 
     def set_activity(self, comp: TaskContext, activity: Activity) -> None:
         """Give ``comp`` an activity (allowed while not running, as in RTT)."""
-        if comp.state in (State.Running, State.RunTimeError):
+        if comp.is_running:
             raise ScheduleError(f"{comp.name}: cannot change the activity of a running component")
         comp.activity = activity
         self.invalidate()
@@ -327,9 +327,7 @@ class Engine:
                 if not self._run_compiled(end):
                     self.step()
                 if progress is not None and clock.tick // 100 != before // 100:
-                    expected = self.expected_end
-                    progress.update(self.now(), end if end is not None or expected is None
-                                    else expected)
+                    progress.update(self.now(), end if end is not None else self.expected_end)
         except KeyboardInterrupt as exc:    # Ctrl-C, or SIGTERM as the deployer command raises it
             self.interrupted = exc
             self.finish_reason = "terminated (SIGTERM)" if isinstance(exc, Terminated) else "interrupted"
@@ -405,7 +403,7 @@ class Engine:
     def shutdown(self) -> None:
         """Stop and clean up every component (reverse deployment order)."""
         for comp in reversed(list(self.components.values())):
-            if comp.state in (State.Running, State.RunTimeError):
+            if comp.is_running:
                 comp.stop()
         for comp in reversed(list(self.components.values())):
             if comp.state == State.Stopped:

@@ -127,14 +127,14 @@ class PropertySlot:
         value = coerce(self.decl.type, value, what)
         if getattr(self.owner, "is_running", False):
             self._check_running(value, what)
-        elif self.decl.structural and getattr(self.owner, "is_configured", False) and not _same(value, self.get()):
+        elif self.decl.structural and getattr(self.owner, "is_configured", False) and not same_value(value, self.get()):
             # the component was configured with the old value: it must configure again
             self.owner.configured_with_stale.add(self.name)
         setattr(self.owner, self.decl.attr, value)
 
     def _check_running(self, value: Any, what: str) -> None:
         if self.decl.structural:
-            if _same(value, self.get()):
+            if same_value(value, self.get()):
                 return
             raise PropertyTypeError(f"{what} cannot change while {self.owner.name} runs: it shapes "
                                     "the component at configure (stop it, set it, configure again)")
@@ -169,7 +169,13 @@ class PropertySlot:
 _UNSET = object()
 
 
-def _same(a: Any, b: Any) -> bool:
+def same_value(a: Any, b: Any) -> bool:
+    """Equal values, element by element at any depth (a list equals the array of its
+    elements); values that cannot be compared are not the same."""
     if is_sequence(a) or is_sequence(b):
-        return is_sequence(a) and is_sequence(b) and len(a) == len(b) and all(x == y for x, y in zip(list(a), list(b)))
-    return bool(a == b)
+        return is_sequence(a) and is_sequence(b) and len(a) == len(b) and \
+            all(same_value(x, y) for x, y in zip(list(a), list(b)))
+    try:
+        return bool(a == b)
+    except Exception:  # noqa: BLE001 - an odd type's comparison: treat as different
+        return False

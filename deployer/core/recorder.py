@@ -229,19 +229,23 @@ class Reporter:
             return
         self._write(t, samples)
 
+    @property
+    def _where(self) -> str:
+        """The record's file, for messages (a log in memory has none)."""
+        return str(getattr(self.log, "path", "the record"))
+
     def _fix(self) -> None:
         missing = [p.full_name for p, c in zip(self.ports, self._columns) if c is None]
         if missing:
             self.not_recorded = missing
             log.warning("not recorded in %s: %s: the size of each is known only when it writes, "
-                        "and none had written after %d rows", getattr(self.log, "path", "the record"),
+                        "and none had written after %d rows", self._where,
                         ", ".join(missing), len(self._held))
         empty = [p.full_name for p, c in zip(self.ports, self._columns) if c == []]
         if empty:
             self.not_recorded += empty
             log.warning("not recorded in %s: %s: a vector of 0 elements (its declared size, or "
-                        "the size of its first write) has no columns", getattr(self.log, "path",
-                        "the record"), ", ".join(empty))
+                        "the size of its first write) has no columns", self._where, ", ".join(empty))
         self.log.set_columns([c for cols in self._columns if cols for c in cols])
         self._fixed = True
         held, self._held = self._held, []
@@ -272,7 +276,7 @@ class Reporter:
         if port.full_name not in self._said:
             self._said.add(port.full_name)
             log.warning("recording %s: a sample of %d values where its %d columns are (%s): "
-                        "the columns stay, %s", port.full_name, got, n, getattr(self.log, "path", "the record"),
+                        "the columns stay, %s", port.full_name, got, n, self._where,
                         "extra values are not recorded" if got > n else "the missing ones are NaN")
 
     def close(self) -> None:

@@ -139,14 +139,17 @@ class Interpreter(Evaluator):
         self._body(body, cont.frame)
         return None
 
-    def _body(self, body: list, frame: _Frame) -> None:
+    def _body(self, body: list, frame: _Frame) -> Any:
+        """Run ``body`` in ``frame``; return the last statement's value. The step budget
+        starts again with each top-level frame."""
         self._frames.append(frame)
-        top = len(self._frames) == 1
-        if top:
+        if len(self._frames) == 1:
             self._steps = 0
         try:
+            result = None
             for stmt in body:
-                self._exec(stmt)
+                result = self._exec(stmt)
+            return result
         finally:
             self._frames.pop()
 
@@ -162,20 +165,13 @@ class Interpreter(Evaluator):
     def _run(self, text: str, filename: str, scope: Scope, directory: Path,
              lenient_last: bool = False) -> Any:
         program = parse(text, filename)
-        self._frames.append(_Frame(Source(filename, text), scope, directory))
-        if len(self._frames) == 1:
-            self._steps = 0
         saved = self._lenient
         if lenient_last and program.body:
             self._lenient = program.body[-1]
         try:
-            result = None
-            for stmt in program.body:
-                result = self._exec(stmt)
-            return result
+            return self._body(program.body, _Frame(Source(filename, text), scope, directory))
         finally:
             self._lenient = saved
-            self._frames.pop()
 
     def _run_script(self, path: Any) -> bool:
         if not isinstance(path, str):

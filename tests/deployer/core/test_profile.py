@@ -20,7 +20,8 @@ class Busy(TaskContext):
 
 def _engine():
     e = Engine()
-    slow, quick, rare = e.add(Busy("slow", 2e-4)), e.add(Busy("quick", 0.0)), e.add(Busy("rare", 0.0))
+    # 1 ms a call: a preemption of "quick" on a loaded machine (a few ms) must not outweigh it
+    slow, quick, rare = e.add(Busy("slow", 1e-3)), e.add(Busy("quick", 0.0)), e.add(Busy("rare", 0.0))
     for c, period in ((slow, 0.001), (quick, 0.001), (rare, 0.004)):
         e.set_activity(c, Activity(period))
         c.configure()
@@ -34,9 +35,9 @@ def test_the_profile_names_the_slow_component_first_and_counts_calls():
     for _ in range(40):
         e.step()
     rows = {name: (us_tick, us_call) for name, us_tick, us_call, _ in prof.rows()}
-    assert prof.rows()[0][0] == "slow" and rows["slow"][1] >= 200.0
+    assert prof.rows()[0][0] == "slow" and rows["slow"][1] >= 1000.0
     assert prof.entries["rare"][1] == 10 and prof.entries["slow"][1] == 40 == slow.calls
-    assert prof.ticks == 40 and prof.tick_ns >= 40 * 200_000
+    assert prof.ticks == 40 and prof.tick_ns >= 40 * 1_000_000
     report = prof.report(top=2)
     assert "slow" in report and "rare" not in report.split("\n", 2)[2].split("(engine")[0]
     assert "x real time" in report
