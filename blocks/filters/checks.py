@@ -86,13 +86,3 @@ def warn_passthrough(comp: TaskContext, disc: Discrete, props: dict[str, np.ndar
         log.warning("%s: %s: prewarp frequency at Nyquist (%g Hz at sampling_time %g s), so "
                     "%s is a pass-through (H = 1) for element %d", comp.name, values,
                     nyquist(ts), ts, what, i)
-
-
-def report_nonfinite(comp: TaskContext, port: str, xs: list[float], consequence: str) -> None:
-    """Report, once per start, the first non-finite entry of the sample ``xs`` of ``port``
-    and what the component does with it."""
-    for i, v in enumerate(xs):
-        if not math.isfinite(v):
-            comp.report_once(f"{port}:nan", f"input {port}[{i}] = {v}: not a finite number; "
-                             f"{consequence}")
-            return

@@ -10,7 +10,7 @@ import numpy as np
 
 from deployer.core import (Input, InputPort, NewData, NoData, Output, Property, TaskContext,
                            component)
-from deployer.core.samples import conform
+from deployer.core.samples import conform, report_nonfinite
 
 from . import checks
 from .discretise import Prototype, Tdf2Bank, lead_lag, low_pass_2, skewed_notch, tustin, weak_integrator
@@ -267,14 +267,14 @@ class Controller(TaskContext):
                 continue
             fs = conform(self, p.name, f, n).tolist()
             if not all(map(math.isfinite, fs)):
-                checks.report_nonfinite(self, p.name, fs, "that element's effort is NaN")
+                report_nonfinite(self, p.name, fs, "that element's effort is NaN")
             u = [ui + fi for ui, fi in zip(u, fs)]
         self.out.write(np.array(u))
 
     def _report_bad(self, pos: list[float], ref: list[float]) -> None:
         """Name the input behind a non-finite error (once per start and port)."""
-        checks.report_nonfinite(self, "pos_in", pos, _BAD_ERROR)
+        report_nonfinite(self, "pos_in", pos, _BAD_ERROR)
         k = 0
         for p in self.ref_ports:
-            checks.report_nonfinite(self, p.name, ref[k:k + p.size], _BAD_ERROR)
+            report_nonfinite(self, p.name, ref[k:k + p.size], _BAD_ERROR)
             k += p.size

@@ -6,9 +6,8 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, NoData, Output, Property, TaskContext, component
-from deployer.core.samples import conform
+from deployer.core.samples import conform, report_nonfinite
 
-from . import checks
 
 
 def _gain(doc: str, unit: str) -> Property:
@@ -50,7 +49,7 @@ class FeedForward(TaskContext):
         as_ = [0.0] * n if status == NoData else conform(self, "acc_in", sample, n).tolist()
         for port, xs in (("vel_in", vs), ("acc_in", as_)):
             if not all(map(math.isfinite, xs)):
-                checks.report_nonfinite(self, port, xs, "that element's effort is NaN")
+                report_nonfinite(self, port, xs, "that element's effort is NaN")
         # on floats: numpy's sign(v) * c + (v != 0) * d + viscous * v + acceleration * a,
         # the same operations in the same order (its bits); NaN where v or a is NaN
         y = [_sign(vi) * c + (1.0 if vi != 0 else 0.0) * d + visc * vi + acc * ai

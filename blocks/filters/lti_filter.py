@@ -6,7 +6,7 @@ import math
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext
-from deployer.core.samples import conform
+from deployer.core.samples import conform, report_nonfinite
 
 from . import checks
 from .discretise import Discrete, Prototype, Tdf2Bank, tustin
@@ -73,7 +73,7 @@ class LtiFilter(TaskContext):
         if all(map(math.isfinite, xs)):
             self.out.write(np.array(self.bank.step(xs)))
             return
-        checks.report_nonfinite(self, "in", xs, "that element writes NaN and its filter keeps its state")
+        report_nonfinite(self, "in", xs, "that element writes NaN and its filter keeps its state")
         self.out.write(np.array(self.bank.step(xs, [math.isfinite(v) for v in xs])))
 
     def reset(self) -> None:

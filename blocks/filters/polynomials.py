@@ -8,10 +8,9 @@ from typing import Any
 import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
-from deployer.core.samples import conform
+from deployer.core.samples import conform, report_nonfinite
 from deployer.core.types import entries, shown
 
-from . import checks
 
 
 def _coefficient_count(i: int) -> Callable[[Any, np.ndarray], str | None]:
@@ -87,7 +86,7 @@ class Polynomials(TaskContext):
                 break
         xs = conform(self, "in", sample, len(self.rows)).tolist()
         if not all(map(math.isfinite, xs)):
-            checks.report_nonfinite(self, "in", xs, "that element's output is not finite either")
+            report_nonfinite(self, "in", xs, "that element's output is not finite either")
         # Horner on floats, over every column of c (the zero padding of a lower order
         # included, as numpy did it on the whole array): the same operations, its bits
         ys = []

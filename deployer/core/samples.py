@@ -84,3 +84,13 @@ def conform(comp: TaskContext, port: str, sample: Any, n: int, short: str = PAD)
 def invalid(n: int) -> np.ndarray:
     """The invalid output of ``n`` elements: NaN, on which every safety trips."""
     return np.full(n, math.nan)
+
+
+def report_nonfinite(comp: TaskContext, port: str, xs: list[float], consequence: str) -> None:
+    """Report, once per start, the first non-finite entry of the sample ``xs`` of ``port``
+    and what the component does with it."""
+    for i, v in enumerate(xs):
+        if not math.isfinite(v):
+            comp.report_once(f"{port}:nan", f"input {port}[{i}] = {v}: not a finite number; "
+                             f"{consequence}")
+            return

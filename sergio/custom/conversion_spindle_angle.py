@@ -8,7 +8,7 @@ import numpy as np
 
 from deployer.core import Input, NewData, Output, Property, TaskContext, component
 from deployer.core.msgs import JointState
-from deployer.core.samples import conform
+from deployer.core.samples import conform, report_nonfinite
 
 from . import torso_kinematics as tk
 
@@ -87,9 +87,7 @@ class ConversionSpindleAngle(TaskContext):
         # call per scalar
         v = conform(self, "in", x, self.in_size).tolist()
         if not all(map(math.isfinite, v)):
-            i = next(k for k, e in enumerate(v) if not math.isfinite(e))
-            self.report_once("nan", f"input in[{i}] = {v[i]}: not a finite number; the outputs that "
-                             "depend on it are NaN")
+            report_nonfinite(self, "in", v, "the outputs that depend on it are NaN")
             v = [e if math.isfinite(e) else math.nan for e in v]
         if self.spindle_to_angle:
             l1, l2 = v
