@@ -13,8 +13,10 @@ then handles. Indexing is bounds-checked: a step that fails, or does not compile
 the Python side as it was before the chunk, and the schedule goes on interpreted, where
 the failing component's update fails by the usual rule.
 
-What does not compile yet runs interpreted, whole: a component without a step, an event
-port, a slave, a buffer connection, a port that a recorder or topic taps, the wall clock.
+Event ports trigger their components within the tick, as in the interpreted schedule.
+What does not compile yet runs interpreted, whole: a component without a step, a slave, a
+buffer connection, a port that a recorder or topic taps, a wake-up (``wake_after``), the
+wall clock.
 ``Engine.jit_refusal`` says why.
 
 The generated source holds only generated names and integers, never script text. It is
@@ -38,6 +40,7 @@ from typing import Any
 
 import numpy as np
 
+from .component import NEVER
 from .errors import LifecycleError
 from .kernel import KERNEL_TYPES, KernelComponent, step_of
 from .lifecycle import State
@@ -76,6 +79,8 @@ def live_refusal(plan: list[tuple[Any, int, list[Any], bool]]) -> str:
     for comp, _, _, _ in plan:
         if comp.state is not State.Running:
             return f"{comp.name} is {comp.state.name}, not Running"
+        if comp._wake_tick != NEVER:
+            return f"{comp.name} asked for a wake-up"
         for port in comp.kernel_outputs():
             if port.sinks:
                 return f"{port.full_name} is recorded or published"
@@ -94,15 +99,11 @@ def refusal(plan: list[tuple[Any, int, list[Any], bool]]) -> str:
                 comp.port_size(port)
         except LifecycleError as exc:
             return str(exc)
-        if stride <= 0:
-            return f"{comp.name} is not periodic"
         if slaves:
             return f"{comp.name} has slaves"
         for port in comp.kernel_inputs():
             if port.type not in KERNEL_TYPES:
                 return f"{port.full_name} carries {port.type}"
-            if port.event:
-                return f"{port.full_name} is an event port"
             if len(port.channels) > 1:
                 return f"{port.full_name} has {len(port.channels)} connections"
             for ch in port.channels:
@@ -136,6 +137,7 @@ class _Layout:
     state: list[slice]
     ports: list[list[slice]]            # per component: into B, inputs then outputs
     flows: list[int]                    # per component: its first entry in F (and in seen)
+    index: dict[int, int]               # id(component) -> its place in the plan
 
 
 def _layout(plan: list[tuple[Any, int, list[Any], bool]]) -> _Layout:
@@ -162,7 +164,7 @@ def _layout(plan: list[tuple[Any, int, list[Any], bool]]) -> _Layout:
         flows.append(at_f)
         at_f += len(comp.kernel_inputs())
     return _Layout(comps, [s for _, s, _, _ in plan], inputs, outputs, channel_of, source_of, sizes,
-                   params, state, ports, flows)
+                   params, state, ports, flows, {id(c): i for i, c in enumerate(comps)})
 
 
 def _span(name: str, s: slice) -> str:
@@ -173,16 +175,21 @@ def _source(lay: _Layout) -> str:
     """The kernel's Python source: generated names and integers only."""
     lines = ["from numba import njit", "", "",
              "@njit(cache=True, nogil=True, boundscheck=True)",
-             "def kernel(k0, ticks, new, seen, status, ran, P, X, F, B):",
+             "def kernel(k0, ticks, new, seen, status, ran, trig, P, X, F, B):",
              "    done = 0",
              "    while done < ticks:",
              "        k = k0 + done",
              "        stop = False"]
     for i, comp in enumerate(lay.comps):
         pad = "        "
-        if lay.strides[i] != 1:
-            lines.append(f"{pad}if k % {int(lay.strides[i])} == 0:")
+        stride = int(lay.strides[i])
+        if stride == 0:            # event-driven: when an event port received data
+            lines.append(f"{pad}if trig[{i}]:")
             pad += "    "
+        elif stride != 1:
+            lines.append(f"{pad}if trig[{i}] or k % {stride} == 0:")
+            pad += "    "
+        lines.append(f"{pad}trig[{i}] = False")
         for m, port in enumerate(lay.inputs[i]):
             src = lay.source_of.get(id(port))
             f = lay.flows[i] + m
@@ -213,6 +220,8 @@ def _source(lay: _Layout) -> str:
         for port in lay.outputs[i]:
             for ch in port.channels:
                 lines.append(f"{pad}new[{lay.channel_of[id(ch)]}] = True")
+                if ch.input.event:
+                    lines.append(f"{pad}trig[{lay.index[id(ch.input.owner)]}] = True")
         lines += [f"{pad}if s != 0:", f"{pad}    status[{i}] = s", f"{pad}    stop = True"]
     lines += ["        done += 1", "        if stop:", "            break", "    return done", ""]
     return "\n".join(lines)
@@ -281,6 +290,7 @@ class CompiledPlan:
         seen = np.zeros(sum(len(ins) for ins in lay.inputs), dtype=np.bool_)
         status = np.zeros(len(comps), dtype=np.int64)
         ran = np.zeros(len(comps), dtype=np.bool_)
+        trig = np.array([c._triggered for c in comps], dtype=np.bool_)
         P = np.concatenate([c.pack_params() for c in comps] or [np.zeros(0)])
         X = np.concatenate([c.pack_state() for c in comps] or [np.zeros(0)])
         B = np.zeros(lay.ports[-1][-1].stop if comps and lay.ports[-1] else 0)
@@ -296,8 +306,9 @@ class CompiledPlan:
             for j, port in enumerate(lay.outputs[i]):
                 if port.last is not None:
                     _fill(B[lay.ports[i][n_in + j]], port.last)
-        done = int(self.kernel(k0, ticks, new, seen, status, ran, P, X, F, B))
+        done = int(self.kernel(k0, ticks, new, seen, status, ran, trig, P, X, F, B))
         for i, comp in enumerate(comps):
+            comp._triggered = bool(trig[i])
             comp.unpack_state(X[lay.state[i]])
             n_in = len(lay.inputs[i])
             for m, port in enumerate(lay.inputs[i]):

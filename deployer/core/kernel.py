@@ -9,7 +9,8 @@ where ``p`` holds the parameters and ``x`` the state (flat float64 arrays, in th
 the class's ``kernel = Kernel(params=..., state=...)`` names their attributes), ``flow``
 the inputs' FlowStatus (NoData 0, OldData 1, NewData 2), then one float64 array per
 input port and one per output port, in declaration order (a ``double`` is an array of
-one). The function writes every output and returns a status code: 0 for a normal tick,
+one; a ``bool`` or an ``int`` too, as 0.0/1.0 or the integer's value). The function
+writes every output and returns a status code: 0 for a normal tick,
 anything else for the component's ``on_status`` to turn into a message, a trip or the
 Exception state.
 
@@ -31,8 +32,10 @@ from .component import TaskContext
 from .errors import LifecycleError
 from .ports import InputPort, NoData, OutputPort
 
-#: Port types a kernel carries, as float64 arrays.
-KERNEL_TYPES = ("double", "doubles")
+#: Port types a kernel carries, as float64 arrays (a bool as 0.0 or 1.0).
+KERNEL_TYPES = ("double", "doubles", "bool", "int")
+#: Of those, the ones of one value.
+SCALAR_TYPES = ("double", "bool", "int")
 
 
 @dataclass(frozen=True)
@@ -94,8 +97,8 @@ class KernelComponent(TaskContext):
         return [p for p in self.all_ports() if isinstance(p, OutputPort)]
 
     def port_size(self, port: InputPort | OutputPort) -> int:
-        """The number of floats ``port`` carries (1 for a double)."""
-        if port.type == "double":
+        """The number of floats ``port`` carries (1 for a double, a bool or an int)."""
+        if port.type in SCALAR_TYPES:
             return 1
         size = port.size
         if size is None:
@@ -120,10 +123,17 @@ class KernelComponent(TaskContext):
         for name, value in zip(names, unflatten(x, [getattr(self, a) for a in names])):
             setattr(self, name, value)
 
-    def output_sample(self, port: OutputPort, value: np.ndarray) -> Any:
-        """What ``port.write`` takes for the step's array: a float for a double, a copy
-        for doubles."""
-        return float(value[0]) if port.type == "double" else value.copy()
+    def output_sample(self, port: InputPort | OutputPort, value: np.ndarray) -> Any:
+        """The port's sample for the step's array: a float for a double, a bool, an int,
+        a copy for doubles."""
+        kind = port.type
+        if kind == "double":
+            return float(value[0])
+        if kind == "bool":
+            return bool(value[0] != 0.0)
+        if kind == "int":
+            return int(value[0])
+        return value.copy()
 
     # -- the interpreted mode ---------------------------------------------------------------
     def update_hook(self) -> None:

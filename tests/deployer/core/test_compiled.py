@@ -258,3 +258,55 @@ def test_a_port_tapped_mid_run_records_every_tick_in_both_modes():
         got.append(samples)
     assert len(got[0]) == len(got[1]) == 50
     np.testing.assert_allclose(got[0], got[1], rtol=1e-12)
+
+
+class Halve(KernelComponent):
+    """Event-driven: y = u / 2 on each new u; flag = y[0] > 1 (a bool port)."""
+    u = Input("doubles", size=3, event=True)
+    y = Output("doubles", size=3)
+    flag = Output("bool")
+    kernel = Kernel(state=("runs",))
+    runs = 0.0
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, y, flag):
+        x[0] += 1.0
+        for i in range(y.size):
+            y[i] = 0.5 * u[i]
+        flag[0] = 1.0 if y[0] > 1.0 else 0.0
+        return 0
+
+
+class CountTrue(KernelComponent):
+    """Periodic: counts the new samples that are true, and outputs the count (an int port)."""
+    flag = Input("bool")
+    count = Output("int")
+    kernel = Kernel(state=("n",))
+    n = 0.0
+
+    @staticmethod
+    def step_kernel(p, x, flow, flag, count):
+        if flow[0] == 2 and flag[0] != 0.0:
+            x[0] += 1.0
+        count[0] = x[0]
+        return 0
+
+
+def test_event_ports_and_bool_and_int_ports_in_both_modes():
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        src, halve, count = e.add(Source("src")), e.add(Halve("halve")), e.add(CountTrue("count"))
+        e.set_activity(src, Activity(0.002))          # halve runs on its data: every other tick
+        e.set_activity(count, Activity(0.001))
+        connect(src.out, halve.u)
+        connect(halve.flag, count.flag)
+        for c in (src, halve, count):
+            assert c.configure() and c.start()
+        e.run(0.1)
+        assert e.jit_refusal == ""
+        got.append((halve.runs, count.n, count.count.last, type(count.count.last), halve.flag.last,
+                    list(halve.y.last)))
+    assert got[0] == got[1]
+    assert got[1][0] == 50.0 and got[1][3] is int and got[1][4] is True
+    assert 0 < got[1][1] < 50       # the flag turned true part of the way through
