@@ -16,7 +16,7 @@ from validate.fitting import residual
 from validate.model import EffortModel
 from validate.pruning import StandIns, _free_of, simplify, swap_better
 from validate.selection import Selection, full_model_noise, select, split_masks
-from validate.separability import mass_or_amplitude, offset_split, swaps
+from validate.separability import confounds, mass_or_amplitude, offset_split, swaps
 from validate.statistics import STRUCTURE_RATIO, noise_variance, rms, structure_ratio, test_variance
 from validate.uncertainty import Covariance, covariance, interval, parameter_errors
 
@@ -89,7 +89,8 @@ SIGNIFICANT_SIGMAS = 3.0
 
 
 def _honesty(finding: dict[str, Any], cause_name: str, model: EffortModel, selection: Selection,
-             cov: Covariance, swapped: dict[str, dict[str, float]], extra: dict[str, Any]) -> None:
+             cov: Covariance, swapped: dict[str, dict[str, float]], extra: dict[str, Any],
+             tangled: dict[str, dict[str, float]]) -> None:
     """Add the uncertainty fields and what the data cannot tell apart to one finding."""
     cause = BY_NAME[cause_name]
     errors = parameter_errors(cause.reports, model, cov)
@@ -98,11 +99,17 @@ def _honesty(finding: dict[str, Any], cause_name: str, model: EffortModel, selec
     evidence = finding["evidence"]
     alike = swapped.get(cause_name, {})
     evidence["not_separable_from"] = sorted(alike)
-    if alike:
-        evidence["separability"] = {
-            name: f"not separable from this data: {name} in its place explains it as well "
-                  f"(rms {value:.4g} against {finding['rms_after']:.4g})"
-            for name, value in sorted(alike.items())}
+    texts = {name: f"not separable from this data: {name} in its place explains it as well "
+                   f"(rms {value:.4g} against {finding['rms_after']:.4g})"
+             for name, value in sorted(alike.items())}
+    with_ = tangled.get(cause_name, {})
+    evidence["confounded_with"] = sorted(with_)
+    for name, grows in sorted(with_.items()):
+        texts.setdefault(name, f"confounded with {name}: fitted beside it, these parameters' standard "
+                               f"errors grow {grows:.0f} times, so this data cannot tell how much of "
+                               f"the effect is {name}")
+    if texts:
+        evidence["separability"] = texts
     if cause_name == "asymmetric_friction":
         parts = _parts(model, selection.nominal, cov)
         evidence["parts"] = parts
@@ -115,7 +122,8 @@ def _honesty(finding: dict[str, Any], cause_name: str, model: EffortModel, selec
 
 
 def _findings(selection: Selection, states: States, cov: Covariance,
-              swapped: dict[str, dict[str, float]], extra: dict[str, Any]) -> list[dict[str, Any]]:
+              swapped: dict[str, dict[str, float]], extra: dict[str, Any],
+              tangled: dict[str, dict[str, float]]) -> list[dict[str, Any]]:
     out = []
     for i, step in enumerate(selection.steps):
         trial = step.trial
@@ -144,7 +152,7 @@ def _findings(selection: Selection, states: States, cov: Covariance,
             "evidence": evidence,
         }
         if not absorbed_by:
-            _honesty(finding, trial.cause.name, source, selection, cov, swapped, extra)
+            _honesty(finding, trial.cause.name, source, selection, cov, swapped, extra, tangled)
         out.append(finding)
     return out
 
@@ -225,7 +233,8 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
             "rms": rms(before[fit_mask]),
             "relative_error": rms(before[fit_mask]) / max(rms(states.u[fit_mask]), 1e-300),
         },
-        "findings": _findings(selection, states, cov, swapped, extra),
+        "findings": _findings(selection, states, cov, swapped, extra,
+                              confounds(states, selection) if selection.steps else {}),
         "extended_model": selection.extended.to_mapping(keep=keep_keys),
         "validation": _validation(selection, states, validate_states),
         "unexplained": bool(ratio > STRUCTURE_RATIO),

@@ -11,6 +11,14 @@ hardly changes. Being explained by a cause that merely generalises F (Coulomb or
 viscous friction by per-direction friction) is not a confound: the data then says
 the friction is symmetric.
 
+A swap misses a confound when the final set holds both a cause and what stands in for
+the other: a centre-of-mass angle that took the offset a per-direction friction makes
+while moving, with Coulomb and viscous friction found beside it. So every other cause C
+is also fitted *beside* S: when F's coefficients are then known INFLATION times less
+precisely (their standard errors, on the same noise) and no longer to SIZE_TOLERANCE of
+F's change from the nominal model (two standard errors), the data cannot size F once C
+may be present: F is *confounded* with C.
+
 Two questions need more than a swap:
 
 - mass or gravity amplitude: a mass error changes the inertia with the gravity
@@ -34,9 +42,10 @@ from typing import Any
 import numpy as np
 
 from validate.basis import predict
+from validate.causes import CAUSES, NESTED, unavailable
 from validate.derivatives import States
 from validate.fitting import fit, residual
-from validate.model import EffortModel
+from validate.model import LINEAR, EffortModel
 from validate.pruning import StandIns, _dof, _free_of
 from validate.selection import Selection
 from validate.statistics import significant, test_variance
@@ -48,6 +57,8 @@ GENERALISES: dict[str, frozenset[str]] = {
     "viscous_friction": frozenset({"asymmetric_friction"}),
 }
 MIN_STANDSTILL = 0.2      # [s] a standstill shorter than this holds no settled effort
+INFLATION = 3.0           # a finding's standard errors this many times larger with C beside it
+SIZE_TOLERANCE = 0.2      # ... and two of them more than this share of the finding's change
 
 
 def _not_worse(rss_alt: float, rss_full: float, dof: int, noise: float) -> bool:
@@ -76,6 +87,39 @@ def swaps(states: States, sel: Selection, stand: StandIns | None = None
             if _not_worse(alt.rss, rss_full, dof, noise):
                 found[cand.name] = math.sqrt(alt.rss / n)
         out[cause.name] = found
+    return out
+
+
+def confounds(states: States, sel: Selection) -> dict[str, dict[str, float]]:
+    """For each finding, the causes that, fitted beside the final set, leave it unsized
+    (see the module's docstring): {finding: {cause: how many times its standard errors
+    grow}}. Only causes linear in their coefficients are tried (a delay or a ripple
+    period is a search; their confounds show in the swaps)."""
+    causes = [step.trial.cause for step in sel.steps]
+    names = {c.name for c in causes}
+    mask = sel.fit_mask
+    noise = test_variance(residual(sel.extended, states), states, mask)
+    base = covariance(states, sel.extended, _free_of(causes), mask, noise)
+    coef, start = sel.extended.coefficients(), sel.nominal.coefficients()
+    out: dict[str, dict[str, float]] = {c.name: {} for c in causes}
+    for cand in CAUSES:
+        if unavailable(cand, states, sel.extended, names) or not set(cand.frees) <= set(LINEAR):
+            continue
+        free = _free_of(causes + [cand])
+        trial = fit(states, sel.extended, free, mask)
+        wide = covariance(states, trial.model, free, mask, noise)
+        for cause in causes:
+            if cand.name in GENERALISES.get(cause.name, ()) or cause.name in NESTED.get(cand.name, ()) \
+                    or cand.name in NESTED.get(cause.name, ()):
+                continue        # one contains the other: no confound (see swaps, offset_split)
+            kept = [n for n in cause.frees if n in free and base.std(n) > 0.0]
+            if not kept:
+                continue
+            grows = max(wide.std(n) / base.std(n) for n in kept)
+            change = math.sqrt(sum((coef[n] - start[n]) ** 2 for n in kept))
+            spread = 2.0 * math.sqrt(sum(wide.std(n) ** 2 for n in kept))
+            if grows >= INFLATION and spread > SIZE_TOLERANCE * change:
+                out[cause.name][cand.name] = grows
     return out
 
 

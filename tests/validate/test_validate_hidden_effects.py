@@ -63,6 +63,21 @@ PAIRS = [
 ]
 
 
+def test_an_effect_absorbed_by_another_finding_is_named_as_its_confound():
+    # the known miss of PAIRS: the per-direction friction's offset while moving went into
+    # the gravity term; the report must say the gravity finding is confounded with it
+    case = draw_case(FAMILY, 0, ("asymmetric_friction", "gravity_error"))
+    report = diagnose(case)
+    scores = {e.cause: score_effect(e, case, report) for e in case.effects}
+    if all(s.hit for s in scores.values()):
+        return
+    missed = [c for c, s in scores.items() if not s.named]
+    assert missed == ["asymmetric_friction"]
+    gravity = next(f for f in report["findings"] if f["cause"] == "gravity_error")
+    assert "asymmetric_friction" in gravity["evidence"]["confounded_with"]
+    assert "cannot tell how much" in gravity["evidence"]["separability"]["asymmetric_friction"]
+
+
 @pytest.mark.parametrize("first, second", PAIRS)
 @SETTINGS
 @given(seed=SEEDS)
