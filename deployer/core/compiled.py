@@ -1,57 +1,61 @@
 """The whole schedule as one numba kernel that runs many ticks per call.
 
-When every component of a plan is a KernelComponent (deployer/core/kernel.py) with a
-period, the engine generates one function: per tick, in data-flow order, each step
-function inlined, each connection a float64 array, each port's FlowStatus an integer,
-exactly as ``Engine._run_plan`` would do it with the components' interpreted
-``update_hook``. Python packs the components' attributes and ports into arrays before
-a chunk of ticks and unpacks them after, so between chunks everything (properties,
-operations, ``--at`` statements, the console) sees and changes the same values as in the
-interpreted mode. A chunk ends at the next scheduled statement, at the end of the run, or
-after a tick in which a step returned a status code, which its component's ``on_status``
-then handles. Indexing is bounds-checked: a step that fails, or does not compile, leaves
-the Python side as it was before the chunk, and the schedule goes on interpreted, where
-the failing component's update fails by the usual rule.
+When every component of a plan is a KernelComponent (deployer/core/kernel.py), the
+engine generates one function: per tick, in data-flow order, each step function
+inlined, each port's sample a slice of one float64 array, each FlowStatus an integer,
+exactly as ``Engine._run_plan`` does it with the components' interpreted
+``update_hook``: a step gets fresh zeros for its outputs and a fresh copy of each
+input's last sample (at the reader's width, zeros beyond the writer's), a DATA
+connection delivers NewData once per write, an event port triggers its component within
+the tick, a periodic one runs when its period divides the tick.
 
-Event ports trigger their components within the tick, as in the interpreted schedule.
-What does not compile yet runs interpreted, whole: a component without a step, a slave, a
-buffer connection, a port that a recorder or topic taps, a wake-up (``wake_after``), the
-wall clock.
-``Engine.jit_refusal`` says why.
+Python packs the components' attributes and ports into the arrays before a chunk of
+ticks and unpacks them after, so between chunks everything (properties, operations,
+``--at`` statements, the console) sees and changes the same values as interpreted. A
+chunk ends before the next scheduled statement or the end of the run, or at once when
+a step returns a status code: that component's ``on_status`` then handles it and the
+rest of the tick runs interpreted. Indexing is bounds-checked: a step that fails, or
+does not compile, leaves the Python side as it was before the chunk, and the schedule
+goes on interpreted, where the failing component's update fails by the usual rule.
 
-The generated source holds only generated names and integers, never script text. It is
-written to the user's cache folder under a hash of the step functions' code and of the
-graph's shape, and numba caches its machine code beside it: a second run of the same graph
-loads it instead of compiling.
+What does not compile yet runs interpreted, whole: a component without a step (or with
+an update hook of its own), a slave, a buffer connection, a port that a recorder or
+topic taps, a pending ``wake_after``, the wall clock. ``Engine.jit_refusal`` says why.
+The generated source holds only generated names and integers, never script text; it is
+cached on disk (deployer/core/kernel_cache.py).
 """
 from __future__ import annotations
 
-import functools
-import hashlib
+import contextlib
 import importlib.util
-import inspect
 import logging
+import math
 import os
-import sys
-from collections.abc import Callable
+import signal
+import threading
+import time
+from collections.abc import Iterator
 from dataclasses import dataclass
-from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from .component import NEVER
+from .component import NEVER, TaskContext
 from .errors import LifecycleError
 from .kernel import KERNEL_TYPES, KernelComponent, step_of
+from .kernel_cache import CompileFailed, load
 from .lifecycle import State
 from .ports import InputPort, OutputPort
+
+if TYPE_CHECKING:
+    from .engine import Engine
 
 log = logging.getLogger("deployer")
 
 #: Environment variable that turns the compiled mode off, as ``--no-jit`` does.
 NO_JIT_ENV = "DEPLOYER_NO_JIT"
-#: Environment variable naming the folder of the generated kernels.
-CACHE_ENV = "DEPLOYER_CACHE"
+
+Plan = list[tuple[Any, int, list[Any], bool]]
 
 
 def jit_wanted() -> bool:
@@ -59,23 +63,14 @@ def jit_wanted() -> bool:
     return os.environ.get(NO_JIT_ENV, "").strip().lower() in ("", "0", "false", "no")
 
 
-def cache_folder() -> Path:
-    """Where generated kernels and numba's cache of them live: a user folder, since the
-    installed package may be read-only."""
-    if os.environ.get(CACHE_ENV):
-        return Path(os.environ[CACHE_ENV])
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(base) / "deployer" / "kernels"
-
-
 def numba_available() -> bool:
     """True when numba can be imported."""
     return importlib.util.find_spec("numba") is not None
 
 
-def live_refusal(plan: list[tuple[Any, int, list[Any], bool]]) -> str:
+def live_refusal(plan: Plan) -> str:
     """Why the components' states or taps keep this plan from running as one kernel now
-    ("" if nothing does): a recorder or a topic may tap a port at any time."""
+    ("" if nothing does): a recorder, a topic or a wake-up may come at any time."""
     for comp, _, _, _ in plan:
         if comp.state is not State.Running:
             return f"{comp.name} is {comp.state.name}, not Running"
@@ -87,13 +82,16 @@ def live_refusal(plan: list[tuple[Any, int, list[Any], bool]]) -> str:
     return ""
 
 
-def refusal(plan: list[tuple[Any, int, list[Any], bool]]) -> str:
+def refusal(plan: Plan) -> str:
     """Why the shape of this plan keeps it from running as one kernel ("" if nothing does):
     it holds until the schedule changes."""
     members = {id(c) for c, _, _, _ in plan}
-    for comp, stride, slaves, _ in plan:
+    for comp, _, slaves, _ in plan:
         if not isinstance(comp, KernelComponent) or step_of(type(comp)) is None:
             return f"{comp.name} ({comp.type_name}) has no compilable step"
+        kind = type(comp)
+        if kind.update_hook is not KernelComponent.update_hook or kind.step is not TaskContext.step:
+            return f"{comp.name} ({comp.type_name}) has an update of its own beside its step"
         try:
             for port in comp.kernel_inputs() + comp.kernel_outputs():
                 comp.port_size(port)
@@ -123,24 +121,33 @@ def refusal(plan: list[tuple[Any, int, list[Any], bool]]) -> str:
 
 @dataclass
 class _Layout:
-    """Where each component's parameters, state, flows and port arrays lie in the kernel's
-    flat arrays P, X, F and B (slices baked into the generated code)."""
+    """Where everything lies in the kernel's flat arrays (slices baked into the code): the
+    parameters P, the state X, the flows F (and ``seen``), the samples the steps see B,
+    and each input's last sample L, kept at its writer's width as ``port.last`` is."""
 
     comps: list[KernelComponent]
     strides: list[int]
     inputs: list[list[InputPort]]
     outputs: list[list[OutputPort]]
-    channel_of: dict[int, int]          # id(Channel) -> index into ``new``
+    channel_of: dict[int, int]              # id(Channel) -> index into ``new``
     source_of: dict[int, tuple[int, int]]   # id(InputPort) -> (component, output) feeding it
-    sizes: list[tuple[int, ...]]        # per component: input sizes then output sizes
+    index: dict[int, int]                   # id(component) -> its place in the plan
     params: list[slice]
     state: list[slice]
-    ports: list[list[slice]]            # per component: into B, inputs then outputs
-    flows: list[int]                    # per component: its first entry in F (and in seen)
-    index: dict[int, int]               # id(component) -> its place in the plan
+    ports: list[list[slice]]                # per component, into B: inputs then outputs
+    last: list[list[slice]]                 # per component, into L: its inputs
+    flows: list[int]                        # per component: its first entry in F and seen
+    sizes: list[tuple[int, ...]]            # per component: P, X and port sizes (staleness)
+    buffer: int                             # the size of B
+    lasts: int                              # the size of L
 
 
-def _layout(plan: list[tuple[Any, int, list[Any], bool]]) -> _Layout:
+def _sizes(comp: KernelComponent) -> tuple[int, ...]:
+    ports = comp.kernel_inputs() + comp.kernel_outputs()
+    return (comp.pack_params().size, comp.pack_state().size, *(comp.port_size(p) for p in ports))
+
+
+def _layout(plan: Plan) -> _Layout:
     comps = [c for c, _, _, _ in plan]
     inputs = [c.kernel_inputs() for c in comps]
     outputs = [c.kernel_outputs() for c in comps]
@@ -151,36 +158,69 @@ def _layout(plan: list[tuple[Any, int, list[Any], bool]]) -> _Layout:
             for ch in port.channels:
                 channel_of[id(ch)] = len(channel_of)
                 source_of[id(ch.input)] = (i, j)
-    sizes = [tuple(c.port_size(p) for p in ins + outs) for c, ins, outs in zip(comps, inputs, outputs)]
+    sizes = [_sizes(c) for c in comps]
     params, state, ports, flows = [], [], [], []
     at_p = at_x = at_b = at_f = 0
     for comp, size in zip(comps, sizes):
-        n_p, n_x = comp.pack_params().size, comp.pack_state().size
+        n_p, n_x, widths = size[0], size[1], size[2:]
         params.append(slice(at_p, at_p + n_p))
         state.append(slice(at_x, at_x + n_x))
         at_p, at_x = at_p + n_p, at_x + n_x
-        ports.append([slice(at_b + sum(size[:k]), at_b + sum(size[:k + 1])) for k in range(len(size))])
-        at_b += sum(size)
+        spans = []
+        for w in widths:
+            spans.append(slice(at_b, at_b + w))
+            at_b += w
+        ports.append(spans)
         flows.append(at_f)
         at_f += len(comp.kernel_inputs())
-    return _Layout(comps, [s for _, s, _, _ in plan], inputs, outputs, channel_of, source_of, sizes,
-                   params, state, ports, flows, {id(c): i for i, c in enumerate(comps)})
+    last, at_l = [], 0
+    for i, comp in enumerate(comps):
+        spans = []
+        for m, port in enumerate(inputs[i]):
+            src = source_of.get(id(port))
+            w = sizes[src[0]][2 + len(inputs[src[0]]) + src[1]] if src else sizes[i][2 + m]
+            spans.append(slice(at_l, at_l + w))
+            at_l += w
+        last.append(spans)
+    return _Layout(comps, [s for _, s, _, _ in plan], inputs, outputs, channel_of, source_of,
+                   {id(c): i for i, c in enumerate(comps)}, params, state, ports, last, flows, sizes,
+                   at_b, at_l)
 
 
 def _span(name: str, s: slice) -> str:
     return f"{name}[{int(s.start)}:{int(s.stop)}]"
 
 
+def _assign(pad: str, target: str, a: int, n: int, value: str) -> list[str]:
+    """``target[a:a+n] = value`` (a source array's slice start, or a constant), as an
+    element assignment when n is 1: most ports carry one value, and the kernel's compile
+    time grows with its loops."""
+    if n <= 0:
+        return []
+    if value[0].isdigit():
+        return [f"{pad}{target}[{a}] = {value}" if n == 1 else f"{pad}{target}[{a}:{a + n}] = {value}"]
+    name, start = value.split(":")
+    b = int(start)
+    return [f"{pad}{target}[{a}] = {name}[{b}]" if n == 1 else
+            f"{pad}{target}[{a}:{a + n}] = {name}[{b}:{b + n}]"]
+
+
+def _copy(pad: str, into: slice, source: slice | None, what: str) -> list[str]:
+    """Lines filling B[into] from ``what``[source] (zeros where it is shorter, or when None)."""
+    n = 0 if source is None else min(into.stop - into.start, source.stop - source.start)
+    lines = _assign(pad, "B", into.start, n, f"{what}:{source.start}") if n else []
+    return lines + _assign(pad, "B", into.start + n, into.stop - into.start - n, "0.0")
+
+
 def _source(lay: _Layout) -> str:
     """The kernel's Python source: generated names and integers only."""
     lines = ["from numba import njit", "", "",
              "@njit(cache=True, nogil=True, boundscheck=True)",
-             "def kernel(k0, ticks, new, seen, status, ran, trig, P, X, F, B):",
+             "def kernel(k0, ticks, new, seen, ran, trig, P, X, F, B, L):",
              "    done = 0",
              "    while done < ticks:",
-             "        k = k0 + done",
-             "        stop = False"]
-    for i, comp in enumerate(lay.comps):
+             "        k = k0 + done"]
+    for i in range(len(lay.comps)):
         pad = "        "
         stride = int(lay.strides[i])
         if stride == 0:            # event-driven: when an event port received data
@@ -190,30 +230,29 @@ def _source(lay: _Layout) -> str:
             lines.append(f"{pad}if trig[{i}] or k % {stride} == 0:")
             pad += "    "
         lines.append(f"{pad}trig[{i}] = False")
+        n_in = len(lay.inputs[i])
         for m, port in enumerate(lay.inputs[i]):
-            src = lay.source_of.get(id(port))
-            f = lay.flows[i] + m
+            f, keep, into = lay.flows[i] + m, lay.last[i][m], lay.ports[i][m]
             lines.append(f"{pad}# input {m} of component {i}")
+            src = lay.source_of.get(id(port))
             if src is None:
-                lines.append(f"{pad}F[{f}] = 1 if seen[{f}] else 0")
-                continue
-            c = lay.channel_of[id(port.channels[0])]
-            a, b = src
-            into = lay.ports[i][m]
-            source = lay.ports[a][len(lay.inputs[a]) + b]
-            n = min(into.stop - into.start, source.stop - source.start)
-            lines += [f"{pad}if new[{c}]:",
-                      f"{pad}    new[{c}] = False",
-                      f"{pad}    seen[{f}] = True",
-                      f"{pad}    F[{f}] = 2",
-                      f"{pad}    for e in range({n}):",
-                      f"{pad}        B[{into.start} + e] = B[{source.start} + e]",
-                      f"{pad}    for e in range({into.start + n}, {into.stop}):",
-                      f"{pad}        B[e] = 0.0",
-                      f"{pad}else:",
-                      f"{pad}    F[{f}] = 1 if seen[{f}] else 0"]
-        args = [_span("P", lay.params[i]), _span("X", lay.state[i]),
-                f"F[{lay.flows[i]}:{lay.flows[i] + len(lay.inputs[i])}]"]
+                lines.append(f"{pad}F[{f}] = seen[{f}]")
+            else:
+                c = lay.channel_of[id(port.channels[0])]
+                out = lay.ports[src[0]][len(lay.inputs[src[0]]) + src[1]]
+                lines += [f"{pad}if new[{c}]:",
+                          f"{pad}    new[{c}] = False",
+                          f"{pad}    seen[{f}] = True",
+                          f"{pad}    F[{f}] = 2",
+                          *_assign(pad + "    ", "L", keep.start, out.stop - out.start, f"B:{out.start}"),
+                          f"{pad}else:",
+                          f"{pad}    F[{f}] = seen[{f}]"]
+            # the sample the step sees is fresh each time, as the interpreted hook's copy
+            # (L holds zeros until the input first reads)
+            lines += _copy(pad, into, keep, "L")
+        for j in range(len(lay.outputs[i])):      # outputs start as zeros, as interpreted
+            lines += _copy(pad, lay.ports[i][n_in + j], None, "B")
+        args = [_span("P", lay.params[i]), _span("X", lay.state[i]), f"F[{lay.flows[i]}:{lay.flows[i] + n_in}]"]
         args += [_span("B", s) for s in lay.ports[i]]
         lines.append(f"{pad}s = step{i}({', '.join(args)})")
         lines.append(f"{pad}ran[{i}] = True")
@@ -222,117 +261,187 @@ def _source(lay: _Layout) -> str:
                 lines.append(f"{pad}new[{lay.channel_of[id(ch)]}] = True")
                 if ch.input.event:
                     lines.append(f"{pad}trig[{lay.index[id(ch.input.owner)]}] = True")
-        lines += [f"{pad}if s != 0:", f"{pad}    status[{i}] = s", f"{pad}    stop = True"]
-    lines += ["        done += 1", "        if stop:", "            break", "    return done", ""]
+        lines += [f"{pad}if s != 0:", f"{pad}    return done, {i}, s"]
+    lines += ["        done += 1", "    return done, -1, 0", ""]
     return "\n".join(lines)
 
 
-@functools.lru_cache(maxsize=None)
-def _code_of(fn: Callable[..., int]) -> bytes:
-    """What identifies a step's code: its source, or its bytecode when there is none."""
-    try:
-        return inspect.getsource(fn).encode()
-    except (OSError, TypeError):
-        return fn.__code__.co_code + repr(fn.__code__.co_consts).encode()
+@dataclass
+class Chunk:
+    """What a chunk did: the ticks it completed, and where it stopped inside the next
+    one (the component whose step returned ``code``; None when it did not)."""
 
-
-def _fingerprint(lay: _Layout, source: str) -> str:
-    h = hashlib.sha256(source.encode())
-    for comp in lay.comps:
-        fn = step_of(type(comp))
-        h.update(_code_of(fn) + repr((fn.__module__, fn.__qualname__)).encode())
-    return h.hexdigest()[:24]
-
-
-_kernels: dict[str, Callable[..., int]] = {}
-
-
-def _compile(lay: _Layout) -> Callable[..., int]:
-    """The kernel of this layout, loaded from the cache folder or generated there."""
-    from numba import njit
-    source = _source(lay)
-    key = _fingerprint(lay, source)
-    if key in _kernels:
-        return _kernels[key]
-    folder = cache_folder()
-    folder.mkdir(parents=True, exist_ok=True)
-    path = folder / f"graph_{key}.py"
-    if not path.exists() or path.read_text() != source:
-        tmp = path.with_suffix(f".{os.getpid()}.tmp")
-        tmp.write_text(source)
-        tmp.replace(path)       # atomic: another process may be loading the same kernel
-    name = f"deployer_graph_{key}"
-    spec = importlib.util.spec_from_file_location(name, path)
-    module = importlib.util.module_from_spec(spec)  # type: ignore[arg-type]
-    for i, comp in enumerate(lay.comps):
-        # the steps are globals of the kernel: numba inlines them into its machine code,
-        # and the file's name already changes with their code
-        setattr(module, f"step{i}", njit(inline="always", boundscheck=True)(step_of(type(comp))))
-    sys.modules[name] = module
-    spec.loader.exec_module(module)  # type: ignore[union-attr]
-    _kernels[key] = module.kernel
-    return module.kernel
+    done: int
+    stopped: KernelComponent | None = None
+    stopped_at: int = -1
+    code: int = 0
 
 
 class CompiledPlan:
     """One engine plan as a kernel, with the arrays it runs on."""
 
-    def __init__(self, plan: list[tuple[Any, int, list[Any], bool]]) -> None:
+    def __init__(self, plan: Plan) -> None:
         self.layout = lay = _layout(plan)
-        self.kernel = _compile(lay)
+        self.kernel = load(_source(lay), [step_of(type(c)) for c in lay.comps],
+                           f"the schedule of {len(lay.comps)} components")
 
-    def run(self, k0: int, ticks: int) -> tuple[int, list[tuple[KernelComponent, int]]]:
-        """Run up to ``ticks`` ticks from engine tick ``k0``; return how many ran and the
-        status codes of the last one's steps (fewer ticks ran when there are any)."""
+    def fits(self) -> bool:
+        """Whether the components' sizes are still those the kernel was generated for (a
+        list property or a port may have been resized between chunks)."""
+        return all(_sizes(c) == s for c, s in zip(self.layout.comps, self.layout.sizes))
+
+    def run(self, k0: int, ticks: int) -> Chunk:
+        """Run up to ``ticks`` ticks from engine tick ``k0`` and write the results back."""
         lay = self.layout
         comps = lay.comps
-        new = np.zeros(len(lay.channel_of), dtype=np.bool_)
-        seen = np.zeros(sum(len(ins) for ins in lay.inputs), dtype=np.bool_)
-        status = np.zeros(len(comps), dtype=np.int64)
+        new = np.array([ch.new for c in comps for p in c.kernel_outputs() for ch in p.channels],
+                       dtype=np.bool_)
+        seen = np.array([p.last is not None for ins in lay.inputs for p in ins], dtype=np.bool_)
         ran = np.zeros(len(comps), dtype=np.bool_)
         trig = np.array([c._triggered for c in comps], dtype=np.bool_)
-        P = np.concatenate([c.pack_params() for c in comps] or [np.zeros(0)])
-        X = np.concatenate([c.pack_state() for c in comps] or [np.zeros(0)])
-        B = np.zeros(lay.ports[-1][-1].stop if comps and lay.ports[-1] else 0)
+        P = np.concatenate([c.pack_params() for c in comps] + [np.zeros(0)])
+        X = np.concatenate([c.pack_state() for c in comps] + [np.zeros(0)])
         F = np.zeros(seen.size, dtype=np.int64)
+        B, L = np.zeros(lay.buffer), np.zeros(lay.lasts)
         for i in range(len(comps)):
             n_in = len(lay.inputs[i])
             for m, port in enumerate(lay.inputs[i]):
-                seen[lay.flows[i] + m] = port.last is not None
                 if port.last is not None:
-                    _fill(B[lay.ports[i][m]], port.last)
-                for ch in port.channels:
-                    new[lay.channel_of[id(ch)]] = ch.new
+                    _fill(L[lay.last[i][m]], port.last)
             for j, port in enumerate(lay.outputs[i]):
                 if port.last is not None:
                     _fill(B[lay.ports[i][n_in + j]], port.last)
-        done = int(self.kernel(k0, ticks, new, seen, status, ran, trig, P, X, F, B))
+        done, stopped, code = self.kernel(k0, ticks, new, seen, ran, trig, P, X, F, B, L)
         for i, comp in enumerate(comps):
             comp._triggered = bool(trig[i])
             comp.unpack_state(X[lay.state[i]])
             n_in = len(lay.inputs[i])
             for m, port in enumerate(lay.inputs[i]):
-                if seen[lay.flows[i] + m]:
-                    port.last = comp.output_sample(port, B[lay.ports[i][m]])  # type: ignore[arg-type]
+                if seen[lay.flows[i] + m] and port.channels:
+                    port.last = comp.output_sample(port, L[lay.last[i][m]])
             for j, port in enumerate(lay.outputs[i]):
                 if ran[i]:
                     port.last = comp.output_sample(port, B[lay.ports[i][n_in + j]])
                 for ch in port.channels:
                     ch.value = port.last
                     ch.new = bool(new[lay.channel_of[id(ch)]])
-        return done, [(comp, int(status[i])) for i, comp in enumerate(comps) if status[i]]
+        if stopped < 0:
+            return Chunk(int(done))
+        return Chunk(int(done), comps[stopped], int(stopped), int(code))
 
 
-def handle_status(codes: list[tuple[KernelComponent, int]]) -> None:
-    """Each component's ``on_status`` for its code, under the rule of a failing update hook."""
-    for comp, code in codes:
-        try:
-            comp.on_status(code)
-        except Exception as exc:   # the interpreted hook raises it: the same rule
-            comp._update_failed(exc)
+def handle_status(comp: KernelComponent, code: int) -> None:
+    """The component's ``on_status`` for its code, under the rule of a failing update hook."""
+    try:
+        comp.on_status(code)
+    except Exception as exc:   # the interpreted hook raises it: the same rule
+        comp._update_failed(exc)
 
 
 def _fill(arr: np.ndarray, sample: Any) -> None:
     values = np.atleast_1d(np.asarray(sample, dtype=float)).ravel()
     n = min(arr.size, values.size)
     arr[:n] = values[:n]
+
+
+@contextlib.contextmanager
+def _signals_held() -> Iterator[None]:
+    """Ctrl-C and SIGTERM wait until the block is done: a chunk's results are written back
+    whole or not at all (in the main thread; elsewhere there is nothing to hold)."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "pthread_sigmask"):
+        yield
+        return
+    held = {signal.SIGINT, signal.SIGTERM}
+    old = signal.pthread_sigmask(signal.SIG_BLOCK, held)
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, old)
+
+
+class KernelRunner:
+    """The engine's compiled mode: whether the schedule runs as a kernel now, for how many
+    ticks, and what follows a chunk."""
+
+    #: Fewer ticks than this before the next event run interpreted: a chunk's packing
+    #: costs about what 30 interpreted ticks of a small graph do.
+    MIN_CHUNK = 32
+    #: A chunk lasts about this long [s]: Ctrl-C, the console and the progress line wait for it.
+    CHUNK_SECONDS = 0.05
+    MAX_CHUNK = 1_000_000
+
+    def __init__(self, engine: "Engine") -> None:
+        self.engine = engine
+        self.refusal = ""                   # why the last chunk did not run compiled
+        self._shape: str | None = None      # refusal() of the current plan, once
+        self._plan: CompiledPlan | None = None
+        self._chunk = 256                   # ticks of the next chunk, adapted to CHUNK_SECONDS
+
+    def forget(self) -> None:
+        """The schedule changed: look at it again before the next chunk."""
+        self._shape = None
+        self._plan = None
+
+    def _refuse(self, why: str) -> int:
+        if why != self.refusal:
+            log.debug("the schedule runs interpreted: %s", why)
+            self.refusal = why
+        return 0
+
+    def run(self, end: float | None) -> int:
+        """Run a chunk of ticks as one kernel when the schedule allows it; return how many
+        ran (0: it did not, and the interpreted tick runs instead)."""
+        e = self.engine
+        if e.clock.realtime or e.profile is not None or e.tick_hooks or e._calls:
+            return self._refuse("the run is paced, profiled, recorded by tick or called into")
+        if e._plan is None:
+            e._build_plan()
+        plan = e._plan
+        if self._shape is None:
+            self._shape = refusal(plan)  # type: ignore[arg-type]
+        why = self._shape or live_refusal(plan)  # type: ignore[arg-type]
+        if why:
+            return self._refuse(why)
+        clock = e.clock
+        k0 = clock.tick
+        ticks = self._chunk
+        for limit in [s.time for s in e._scheduled[:1]] + ([] if end is None else [end]):
+            ticks = min(ticks, _ticks_before(clock.dt_ns, k0, limit))  # stop before the loop would
+        if ticks < self.MIN_CHUNK:
+            return 0            # too short to pay the packing: not a refusal of the schedule
+        try:
+            if self._plan is None or not self._plan.fits():
+                self._plan = CompiledPlan(plan)  # type: ignore[arg-type]
+            started = time.perf_counter()
+            with _signals_held():
+                chunk = self._plan.run(k0, ticks)
+                clock.tick += chunk.done
+        except Exception as exc:  # noqa: BLE001 - the Python side is as before the chunk
+            again = isinstance(exc, CompileFailed) and exc.again
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            self._shape = f"the compiled schedule failed ({type(exc).__name__}: {first})"
+            if not again:
+                log.warning("%s; the run goes on interpreted", self._shape)
+            self._plan = None
+            return self._refuse(self._shape)
+        self.refusal = ""
+        per_tick = (time.perf_counter() - started) / max(chunk.done, 1)
+        self._chunk = int(min(self.MAX_CHUNK, max(self.MIN_CHUNK, self.CHUNK_SECONDS / max(per_tick, 1e-9))))
+        if chunk.stopped is None:
+            return chunk.done
+        # a step's status code: its rule now, in its tick, then the rest of the tick
+        handle_status(chunk.stopped, chunk.code)
+        e._run_plan(clock.tick, start=chunk.stopped_at + 1)
+        clock.tick += 1
+        return chunk.done + 1
+
+
+def _ticks_before(dt_ns: int, k0: int, t: float) -> int:
+    """How many ticks from tick ``k0`` start before time ``t`` (as the run loop and the
+    scheduled statements compare it, within 1e-12 s)."""
+    n = max(0, math.ceil((t - 1e-12) * 1e9 / dt_ns) - k0)
+    while n > 0 and (k0 + n - 1) * dt_ns / 1e9 >= t - 1e-12:
+        n -= 1
+    while (k0 + n) * dt_ns / 1e9 < t - 1e-12:
+        n += 1
+    return n

@@ -20,7 +20,7 @@ import networkx as nx
 
 from .activity import Activity
 from .clock import RealtimeClock, SimClock
-from .compiled import CompiledPlan, handle_status, jit_wanted, live_refusal, refusal
+from .compiled import KernelRunner, jit_wanted
 from .component import NEVER, TaskContext
 from .errors import ScheduleError, Terminated
 from .lifecycle import State
@@ -52,9 +52,7 @@ class Engine:
         #: Run a schedule of compilable steps as one numba kernel (deployer/core/compiled.py);
         #: default: unless DEPLOYER_NO_JIT is set. ``jit_refusal`` says why it did not.
         self.jit = jit_wanted() if jit is None else jit
-        self.jit_refusal = ""
-        self._compiled: CompiledPlan | None = None
-        self._shape_refusal: str | None = None   # refusal() of the current plan, once
+        self.kernels = KernelRunner(self)
         self._tick: Callable[[int], None] | None = None
         self.clock: SimClock = RealtimeClock() if realtime else SimClock()
         self.topics = TopicBus()
@@ -112,8 +110,7 @@ class Engine:
     def invalidate(self) -> None:
         """Forget the schedule; it is rebuilt before the next tick."""
         self._plan = None
-        self._compiled = None
-        self._shape_refusal = None
+        self.kernels.forget()
 
     # -- schedule ----------------------------------------------------------------------
     def dataflow_graph(self) -> nx.DiGraph:
@@ -274,11 +271,17 @@ class Engine:
             prof.ticks += 1
         clock.tick += 1
 
-    def _run_plan(self, k: int) -> None:
-        """The plain schedule: one pass over the plan (``_fuse`` generates the same)."""
+    @property
+    def jit_refusal(self) -> str:
+        """Why the last chunk did not run compiled ("" when it did)."""
+        return self.kernels.refusal if self.jit else "the compiled mode is off (--no-jit)"
+
+    def _run_plan(self, k: int, start: int = 0) -> None:
+        """The plain schedule: one pass over the plan (``_fuse`` generates the same), from
+        its entry ``start`` on (the rest of a tick a compiled chunk stopped in)."""
         # TaskContext.step inlined for components that keep it (the hot loop of every
         # run); State members are singletons, so ``is`` is the exact test
-        for comp, stride, slaves, inline in self._plan:  # type: ignore[union-attr]
+        for comp, stride, slaves, inline in self._plan[start:]:  # type: ignore[index]
             if comp._triggered or (stride and k % stride == 0) or k >= comp._wake_tick:
                 comp._triggered = False
                 comp._wake_tick = NEVER
@@ -324,7 +327,7 @@ class Engine:
                     self.finish_reason = f"duration of {duration:g} s reached"
                     break
                 before = clock.tick
-                if not self._run_compiled(end):
+                if not (self.jit and self.kernels.run(end)):
                     self.step()
                 if progress is not None and clock.tick // 100 != before // 100:
                     progress.update(self.now(), end if end is not None else self.expected_end)
@@ -335,51 +338,6 @@ class Engine:
             if progress is not None:
                 progress.close()
         return self.finish_reason
-
-    #: The most ticks one kernel call runs: Ctrl-C and the progress line wait for it.
-    CHUNK = 50_000
-
-    def _run_compiled(self, end: float | None) -> int:
-        """Run a chunk of ticks as one kernel when the schedule allows it; return how many
-        ran (0: it did not, and the interpreted tick runs instead)."""
-        if not self.jit or self.clock.realtime or self.profile is not None or self.tick_hooks \
-                or self._calls:
-            return 0
-        if self._plan is None:
-            self._build_plan()
-        if self._shape_refusal is None:
-            self._shape_refusal = refusal(self._plan)  # type: ignore[arg-type]
-        why = self._shape_refusal or live_refusal(self._plan)  # type: ignore[arg-type]
-        if why:
-            if why != self.jit_refusal:
-                log.debug("the schedule runs interpreted: %s", why)
-                self.jit_refusal = why
-            return 0
-        self.jit_refusal = ""
-        clock = self.clock
-        k0 = clock.tick
-        ticks = self.CHUNK
-        limits = [s.time for s in self._scheduled[:1]] + ([] if end is None else [end])
-        for limit in limits:      # stop before the tick at which the loop would stop
-            ticks = min(ticks, _ticks_before(clock.dt_ns, k0, limit))
-        if ticks <= 0:
-            return 0
-        try:
-            if self._compiled is None:
-                self._compiled = CompiledPlan(self._plan)  # type: ignore[arg-type]
-            done, codes = self._compiled.run(k0, ticks)
-        except Exception as exc:  # noqa: BLE001 - the Python side is as before the chunk
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
-            self._shape_refusal = f"the compiled schedule failed ({type(exc).__name__}: {first})"
-            log.warning("%s; the run goes on interpreted", self._shape_refusal)
-            self._compiled = None
-            return 0
-        clock.tick += done
-        if codes:           # handled in the tick that returned them, as the hook would
-            clock.tick -= 1
-            handle_status(codes)
-            clock.tick += 1
-        return done
 
     def request_finish(self, who: str, reason: str = "") -> None:
         """Ask the engine to end the run after the current tick."""
@@ -408,17 +366,6 @@ class Engine:
         for comp in reversed(list(self.components.values())):
             if comp.state == State.Stopped:
                 comp.cleanup()
-
-
-def _ticks_before(dt_ns: int, k0: int, t: float) -> int:
-    """How many ticks from tick ``k0`` start before time ``t`` (as the run loop and the
-    scheduled statements compare it, within 1e-12 s)."""
-    n = max(0, math.ceil((t - 1e-12) * 1e9 / dt_ns) - k0)
-    while n > 0 and (k0 + n - 1) * dt_ns / 1e9 >= t - 1e-12:
-        n -= 1
-    while (k0 + n) * dt_ns / 1e9 < t - 1e-12:
-        n += 1
-    return n
 
 
 def _fuse(plan: list[tuple[TaskContext, int, list[TaskContext], bool]],

@@ -3,7 +3,7 @@
 A ``KernelComponent`` declares its maths as a plain function in numba's subset,
 
     @staticmethod
-    def step(p, x, flow, in1, ..., out1, ...) -> int
+    def step_kernel(p, x, flow, in1, ..., out1, ...) -> int
 
 where ``p`` holds the parameters and ``x`` the state (flat float64 arrays, in the order
 the class's ``kernel = Kernel(params=..., state=...)`` names their attributes), ``flow``
@@ -14,7 +14,8 @@ writes every output and returns a status code: 0 for a normal tick,
 anything else for the component's ``on_status`` to turn into a message, a trip or the
 Exception state.
 
-The same function runs in both modes. Interpreted (``--no-jit``), this module's
+(Not ``step``: that is TaskContext's one cycle, which the engine calls.) It runs in both
+modes. Interpreted (``--no-jit``), this module's
 ``update_hook`` packs the ports and attributes into arrays, calls it and unpacks them.
 Compiled, the engine inlines it into one kernel for the whole graph
 (deployer/core/compiled.py), and packs and unpacks only between chunks of ticks. The
@@ -61,7 +62,11 @@ def unflatten(flat: np.ndarray, like: list[Any]) -> list[Any]:
     of floats, an array an array."""
     out, at = [], 0
     for v in like:
-        if isinstance(v, (float, int)) and not isinstance(v, bool):
+        if isinstance(v, bool):
+            out.append(bool(flat[at] != 0.0))
+            at += 1
+            continue
+        if isinstance(v, (float, int)):
             out.append(flat.item(at))
             at += 1
             continue
@@ -76,6 +81,12 @@ class KernelComponent(TaskContext):
     """A component whose update is its ``step`` function (see the module's docstring)."""
 
     kernel: ClassVar[Kernel] = Kernel()
+
+    def __init_subclass__(cls, **kw: Any) -> None:
+        super().__init_subclass__(**kw)
+        if "step" in vars(cls):
+            raise TypeError(f"{cls.__name__}.step: a KernelComponent's maths is its step_kernel; "
+                            "step is TaskContext's cycle, which the engine calls")
 
     @staticmethod
     def step_kernel(p: np.ndarray, x: np.ndarray, flow: np.ndarray, *ports: np.ndarray) -> int:

@@ -8,7 +8,6 @@ import pytest
 import scipy.signal
 
 import peer
-from deployer.core.compiled import numba_available
 
 TICKS = 300
 
@@ -18,14 +17,21 @@ def plain():
     return peer.plain_python(TICKS, record=True)
 
 
-@pytest.mark.parametrize("jit", [True, False], ids=["compiled", "interpreted"])
 @pytest.mark.parametrize("vector", [True, False], ids=["vector", "scalar"])
-def test_framework_loops_agree_with_the_plain_loop(plain, vector, jit):
-    loop = peer.FrameworkLoop(vector, jit)
+def test_the_compiled_loops_agree_with_the_plain_loop(vector):
+    # a tick per run (the per-tick outputs) is too short a chunk to compile: whole runs here
+    pytest.importorskip("numba")
+    for ticks in (TICKS, 2 * TICKS + 17):
+        loop = peer.FrameworkLoop(vector, True)
+        states, _ = loop.run(ticks)
+        assert loop.engine.jit_refusal == "" and loop.engine.kernels._plan is not None
+        assert np.max(np.abs(states - peer.plain_python(ticks)[0])) <= peer.TOLERANCE
+
+
+@pytest.mark.parametrize("vector", [True, False], ids=["vector", "scalar"])
+def test_framework_loops_agree_with_the_plain_loop(plain, vector):
+    loop = peer.FrameworkLoop(vector, False)
     states, ys = loop.run(TICKS, True)
-    if jit and numba_available():
-        assert loop.engine.jit_refusal == ""
-        assert loop.engine._compiled is not None          # it did run as one kernel
     assert len(ys) == TICKS
     assert np.max(np.abs(np.array(ys) - np.array(plain[1]))) <= peer.TOLERANCE
     assert np.max(np.abs(states - plain[0])) <= peer.TOLERANCE

@@ -119,6 +119,17 @@ def snapshot(comps):
             "states": [c.state for c in comps]}
 
 
+def same(a, b):
+    """Equal structures, discrete values exactly, floats to 1e-12 relative: the two modes
+    may round differently (a fused multiply-add), never by more."""
+    if isinstance(a, float) or isinstance(b, float):
+        return isinstance(a, (int, float)) and isinstance(b, (int, float)) and \
+            bool(np.isclose(a, b, rtol=1e-12, atol=1e-15)) and type(a) is type(b)
+    if isinstance(a, (list, tuple)):
+        return isinstance(b, (list, tuple)) and len(a) == len(b) and all(same(x, y) for x, y in zip(a, b))
+    return a == b
+
+
 def assert_same(a, b):
     assert a["states"] == b["states"] and a["flows"] == b["flows"] and a["ticks"] == b["ticks"]
     assert a["nodata"] == b["nodata"]
@@ -189,9 +200,9 @@ def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path):
                         {str(Path(__file__).parents[3])!r}]
         from test_compiled import deploy
         e, comps = deploy(True)
-        e.run(0.01)
+        e.run(0.1)
         assert e.jit_refusal == "", e.jit_refusal
-        stats = e._compiled.kernel.stats
+        stats = e.kernels._plan.kernel.stats
         print(stats.cache_hits and "hit" or "miss")
     """))
     env = dict(os.environ, DEPLOYER_CACHE=str(tmp_path / "cache"))
@@ -234,10 +245,10 @@ def test_a_step_that_fails_compiled_fails_by_the_interpreted_rule(cls, caplog):
         c = e.add(cls("c"))
         e.set_activity(c, Activity(0.001))
         assert c.configure() and c.start()
-        e.run(0.01)
+        e.run(0.1)
         outcomes.append((c.state, [(t, n) for t, n, _ in e.exceptions]))
-        if jit:
-            assert "the compiled schedule failed" in e.jit_refusal
+        if jit:    # remembered for the plan, whatever the component's state says later
+            assert "the compiled schedule failed" in e.kernels._shape
     assert outcomes[0] == outcomes[1]
     assert (outcomes[1][0] is State.Exception) == (cls is Overrun)    # the other one runs on
 
@@ -304,9 +315,216 @@ def test_event_ports_and_bool_and_int_ports_in_both_modes():
         for c in (src, halve, count):
             assert c.configure() and c.start()
         e.run(0.1)
-        assert e.jit_refusal == ""
+        assert e.jit_refusal == "" or not jit
         got.append((halve.runs, count.n, count.count.last, type(count.count.last), halve.flag.last,
                     list(halve.y.last)))
-    assert got[0] == got[1]
+    assert same(got[0], got[1])
     assert got[1][0] == 50.0 and got[1][3] is int and got[1][4] is True
     assert 0 < got[1][1] < 50       # the flag turned true part of the way through
+
+
+# -- the rules a step may rely on, the same in both modes ------------------------------------
+class Scratch(KernelComponent):
+    """Writes its output only now and then and uses its input as scratch: the step is
+    handed fresh zeros for its outputs and a fresh copy of its input every time."""
+    u = Input("doubles", size=4)
+    y = Output("doubles", size=2)
+    kernel = Kernel(state=("n",))
+    n = 0.0
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, y):
+        x[0] += 1.0
+        if x[0] % 3.0 == 0.0:
+            y[0] = u[0]
+        y[1] += 1.0                 # an output used as memory: 1 every time
+        u[0] *= 2.0                 # scratch: the next tick sees the sample again
+        return 0
+
+
+class Poly(KernelComponent):
+    """The sum of a list property, which a statement resizes between chunks."""
+    y = Output("double")
+    kernel = Kernel(params=("coeffs",))
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.coeffs = [1.0, 2.0]
+
+    @staticmethod
+    def step_kernel(p, x, flow, y):
+        s = 0.0
+        for i in range(p.size):
+            s += p[i]
+        y[0] = s
+        return 0
+
+
+class Timer(KernelComponent):
+    """No ports, only state (last in the schedule)."""
+    kernel = Kernel(state=("t",))
+    t = 0.0
+
+    @staticmethod
+    def step_kernel(p, x, flow):
+        x[0] += 1.0
+        return 0
+
+
+def test_fresh_outputs_fresh_inputs_resized_properties_and_a_portless_block():
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        src, scratch, poly, timer = (e.add(Source("src")), e.add(Scratch("scratch")), e.add(Poly("poly")),
+                                     e.add(Timer("timer")))
+        for c, period in ((src, 0.004), (scratch, 0.001), (poly, 0.001), (timer, 0.001)):
+            e.set_activity(c, Activity(period))      # scratch reads OldData 3 ticks in 4
+        connect(src.out, scratch.u)
+        for c in (src, scratch, poly, timer):
+            assert c.configure() and c.start()
+        e.at(0.05, lambda p=poly: setattr(p, "coeffs", [1.0, 2.0, 3.0]))
+        e.run(0.1)
+        assert e.jit_refusal == "" or not jit
+        got.append((list(scratch.y.last), list(scratch.u.last), poly.y.last, timer.t, e.clock.tick))
+    assert same(got[0], got[1])
+    assert got[1][1] == [1.0 + 0.5 * 24, 2.0 + 0.5 * 24, 3.0 + 0.5 * 24]   # the writer's width
+    assert got[1][0][1] == 1.0 and got[1][2] == 6.0 and got[1][3] == 100.0
+
+
+class Trip(KernelComponent):
+    """Enables its reader; at its 5th tick its status says trip, and on_status disables."""
+    enable = Output("double")
+    kernel = Kernel(state=("n",))
+    n = 0.0
+
+    @staticmethod
+    def step_kernel(p, x, flow, enable):
+        x[0] += 1.0
+        enable[0] = 1.0
+        return 1 if x[0] == 5.0 else 0
+
+    def on_status(self, code):
+        self.enable.write(0.0)
+
+
+class Seen(KernelComponent):
+    """Counts the ticks its enable input read 0."""
+    enable = Input("double")
+    kernel = Kernel(state=("off",))
+    off = 0.0
+
+    @staticmethod
+    def step_kernel(p, x, flow, enable):
+        if flow[0] != 0 and enable[0] == 0.0:
+            x[0] += 1.0
+        return 0
+
+
+def test_on_status_acts_within_its_tick_for_the_components_after_it():
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        trip, seen = e.add(Trip("trip")), e.add(Seen("seen"))
+        for c in (trip, seen):
+            e.set_activity(c, Activity(0.001))
+        connect(trip.enable, seen.enable)
+        for c in (trip, seen):
+            assert c.configure() and c.start()
+        e.run(0.1)
+        got.append((seen.off, trip.n, e.clock.tick))
+    assert got[0] == got[1] == (1.0, 100.0, 100)
+
+
+class Hooked(KernelComponent):
+    """A step, and an update hook of its own: it must run interpreted."""
+    y = Output("double")
+    kernel = Kernel(state=("n",))
+    n = 0.0
+    hooked = 0
+
+    @staticmethod
+    def step_kernel(p, x, flow, y):
+        x[0] += 1.0
+        y[0] = x[0]
+        return 0
+
+    def update_hook(self):
+        self.hooked += 1
+        super().update_hook()
+
+
+def test_a_component_with_its_own_update_hook_runs_interpreted():
+    e = Engine(jit=True)
+    c = e.add(Hooked("c"))
+    e.set_activity(c, Activity(0.001))
+    assert c.configure() and c.start()
+    e.run(0.1)
+    assert c.hooked == 100 and "update of its own" in e.jit_refusal
+
+
+def test_a_kernel_component_may_not_define_step():
+    with pytest.raises(TypeError, match="step_kernel"):
+        class Wrong(KernelComponent):
+            @staticmethod
+            def step(p, x, flow):
+                return 0
+
+
+def _random_step(n_in, n_out):
+    """A step of n_in inputs and n_out outputs mixing its parameter, inputs and flows."""
+    names = [f"i{m}" for m in range(n_in)] + [f"o{j}" for j in range(n_out)]
+    body = [f"def step(p, x, flow, {', '.join(names)}):", "    x[2] += 1.0"]
+    for m in range(n_in):
+        body += [f"    x[1] += flow[{m}] * (x[2] + {m + 1})",
+                 f"    for e in range(i{m}.size):", f"        x[0] += p[0] * i{m}[e] * (e + 1)"]
+    for j in range(n_out):
+        body += [f"    for e in range(o{j}.size):", f"        o{j}[e] = x[0] * 0.1 + e + {j} + 0.001 * x[2]"]
+    body.append("    return 0")
+    space: dict = {}
+    exec("\n".join(body), space)   # noqa: S102 - test code of our own
+    return space["step"]
+
+
+def _random_graph(seed, jit):
+    import random
+    r = random.Random(seed)
+    e = Engine(jit=jit)
+    comps = []
+    for i in range(r.randint(2, 5)):
+        n_in, n_out = r.randint(0, 2), r.randint(1, 2)
+        ns = {f"i{m}": Input("doubles", size=r.randint(1, 3)) for m in range(n_in)}
+        ns.update({f"o{j}": Output("doubles", size=r.randint(1, 3)) for j in range(n_out)})
+        ns.update(kernel=Kernel(params=("g",), state=("acc",)), feedthrough=r.random() < 0.7,
+                  step_kernel=staticmethod(_random_step(n_in, n_out)), g=0.5)
+        cls = type(f"R{seed}_{i}", (KernelComponent,), ns)
+        c = e.add(cls(f"c{i}"))
+        c.acc = [0.0, 0.0, 0.0]
+        e.set_activity(c, Activity(r.choice([0.001, 0.002, 0.003, 0.005])))
+        comps.append(c)
+    for c in comps:
+        for port in c.kernel_inputs():
+            if r.random() < 0.8:
+                connect(r.choice(r.choice(comps).kernel_outputs()), port)
+    for c in comps:
+        assert c.configure() and c.start()
+    for _ in range(r.randint(0, 4)):
+        c, v = r.choice(comps), r.uniform(-1, 1)
+        e.at(r.uniform(0, 0.2), lambda c=c, v=v: setattr(c, "g", v))
+    return e, comps, [r.uniform(0.0, 0.12) for _ in range(r.randint(1, 4))]
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_graphs_agree_in_both_modes(seed, caplog):
+    # random strides, widths, feedback (a reader before its writer), statements, pieces
+    results = []
+    for jit in (False, True):
+        e, comps, pieces = _random_graph(seed, jit)
+        for d in pieces:
+            e.run(d)
+        snap = [e.clock.tick]
+        for c in comps:
+            snap.append((c.name, c.state, list(c.acc)))
+            snap += [(p.full_name, None if p.last is None else np.atleast_1d(p.last).tolist(),
+                      [ch.new for ch in p.channels]) for p in c.kernel_outputs() + c.kernel_inputs()]
+        results.append(snap)
+    assert same(results[0], results[1])
