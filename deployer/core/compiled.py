@@ -285,22 +285,25 @@ class CompiledPlan:
         self.kernel = load(_source(lay), [step_of(type(c)) for c in lay.comps],
                            f"the schedule of {len(lay.comps)} components")
 
-    def fits(self) -> bool:
-        """Whether the components' sizes are still those the kernel was generated for (a
-        list property or a port may have been resized between chunks)."""
-        return all(_sizes(c) == s for c, s in zip(self.layout.comps, self.layout.sizes))
-
-    def run(self, k0: int, ticks: int) -> Chunk:
-        """Run up to ``ticks`` ticks from engine tick ``k0`` and write the results back."""
+    def run(self, k0: int, ticks: int) -> Chunk | None:
+        """Run up to ``ticks`` ticks from engine tick ``k0`` and write the results back;
+        None (nothing run) when a size differs from the layout's (a list property or a
+        port resized between chunks): the plan must be generated again."""
         lay = self.layout
         comps = lay.comps
+        params = [c.pack_params() for c in comps]
+        states = [c.pack_state() for c in comps]
+        for c, p, x, size in zip(comps, params, states, lay.sizes):
+            if (p.size, x.size) != size[:2] or \
+                    tuple(c.port_size(q) for q in c.kernel_inputs() + c.kernel_outputs()) != size[2:]:
+                return None
         new = np.array([ch.new for c in comps for p in c.kernel_outputs() for ch in p.channels],
                        dtype=np.bool_)
         seen = np.array([p.last is not None for ins in lay.inputs for p in ins], dtype=np.bool_)
         ran = np.zeros(len(comps), dtype=np.bool_)
         trig = np.array([c._triggered for c in comps], dtype=np.bool_)
-        P = np.concatenate([c.pack_params() for c in comps] + [np.zeros(0)])
-        X = np.concatenate([c.pack_state() for c in comps] + [np.zeros(0)])
+        P = np.concatenate(params + [np.zeros(0)])
+        X = np.concatenate(states + [np.zeros(0)])
         F = np.zeros(seen.size, dtype=np.int64)
         B, L = np.zeros(lay.buffer), np.zeros(lay.lasts)
         for i in range(len(comps)):
@@ -375,7 +378,7 @@ class KernelRunner:
         self.refusal = ""                   # why the last chunk did not run compiled
         self._shape: str | None = None      # refusal() of the current plan, once
         self._plan: CompiledPlan | None = None
-        self._chunk = 256                   # ticks of the next chunk, adapted to CHUNK_SECONDS
+        self._chunk = 2000                  # ticks of the next chunk, adapted to CHUNK_SECONDS
 
     def forget(self) -> None:
         """The schedule changed: look at it again before the next chunk."""
@@ -410,12 +413,19 @@ class KernelRunner:
         if ticks < self.MIN_CHUNK:
             return 0            # too short to pay the packing: not a refusal of the schedule
         try:
-            if self._plan is None or not self._plan.fits():
-                self._plan = CompiledPlan(plan)  # type: ignore[arg-type]
-            started = time.perf_counter()
-            with _signals_held():
-                chunk = self._plan.run(k0, ticks)
-                clock.tick += chunk.done
+            chunk = None
+            for _ in range(2):        # no kernel yet, or one made for other sizes: make it
+                if self._plan is None:
+                    self._plan = CompiledPlan(plan)  # type: ignore[arg-type]
+                started = time.perf_counter()
+                with _signals_held():
+                    chunk = self._plan.run(k0, ticks)
+                    if chunk is not None:
+                        clock.tick += chunk.done
+                        break
+                self._plan = None
+            if chunk is None:
+                raise LifecycleError("the components' sizes differ from those just compiled for")
         except Exception as exc:  # noqa: BLE001 - the Python side is as before the chunk
             again = isinstance(exc, CompileFailed) and exc.again
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""

@@ -96,13 +96,25 @@ def code_key(fn: Callable[..., Any], h: Any, seen: set[int]) -> None:
             pass
 
 
+_step_keys: dict[int, tuple[Callable[..., Any], str]] = {}
+
+
+def _step_key(fn: Callable[..., Any]) -> str:
+    """A step's own key, once per function object (numba, too, freezes the globals a
+    function reads when it first compiles it)."""
+    entry = _step_keys.get(id(fn))
+    if entry is None or entry[0] is not fn:
+        h = hashlib.sha256(repr((fn.__module__, fn.__qualname__)).encode())
+        code_key(fn, h, set())
+        entry = _step_keys[id(fn)] = (fn, h.hexdigest())
+    return entry[1]
+
+
 def key_of(source: str, steps: list[Callable[..., Any]]) -> str:
     """The cache key of a kernel's source and the step functions it inlines."""
     h = hashlib.sha256(source.encode())
-    seen: set[int] = set()
     for fn in steps:
-        h.update(repr((fn.__module__, fn.__qualname__)).encode())
-        code_key(fn, h, seen)
+        h.update(_step_key(fn).encode())
     return h.hexdigest()[:24]
 
 
@@ -132,9 +144,10 @@ def load(source: str, steps: list[Callable[..., Any]], what: str) -> Callable[..
     compiled: dict[int, Any] = {}
     for i, fn in enumerate(steps):
         # globals of the kernel, one dispatcher per function (forty blocks of seven kinds
-        # compile seven steps); LLVM inlines them into the kernel's machine code
+        # compile seven steps), inlined by numba: called, each costs ten times its work
+        # (the peer loop: 1.5 us a tick against 0.15), though compiling takes longer
         if id(fn) not in compiled:
-            compiled[id(fn)] = njit(boundscheck=True)(fn)
+            compiled[id(fn)] = njit(inline="always", boundscheck=True)(fn)
         setattr(module, f"step{i}", compiled[id(fn)])
     sys.modules[name] = module
     spec.loader.exec_module(module)  # type: ignore[union-attr]
