@@ -10,6 +10,7 @@ import numpy as np
 from validate.basis import predict
 from validate.causes import BY_NAME, parameters, signature
 from validate.data import AxisData
+from validate.comparison import compared_states
 from validate.derivatives import States, estimate_states
 from analysis.errors import InputError
 from validate.fitting import residual
@@ -187,7 +188,10 @@ def diagnose_states(states: States, nominal: EffortModel, validate_states: State
     """Diagnose already differentiated (and checked) states; the SERGIO modes enter here."""
     fit_mask, hold_mask = split_masks(states)
     if any(c.filtered for c in states.conditioning):
-        states = replace(states, test_noise=full_model_noise(states, nominal, fit_mask))
+        noise, richest = full_model_noise(states, nominal, fit_mask)
+        # the level is read before the comparison band: the band keeps the low frequencies
+        states = compared_states(replace(states, test_noise=noise), richest, nominal.inertia,
+                                 nominal.viscous)
     selection = simplify(states, select(states, nominal, fit_mask, hold_mask))
     stand = None
     for _ in range(3):

@@ -95,6 +95,10 @@ def regressors(
         for name in NONLINEAR_COLUMNS:
             if (needed is None or name in needed) and np.any(cols[name]):
                 cols[name] = states.smooth(cols[name])
+        if states.comparison:
+            for name in cols:
+                if (needed is None or name in needed) and np.any(cols[name]):
+                    cols[name] = states.compared(cols[name])
     return cols
 
 

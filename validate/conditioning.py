@@ -55,6 +55,7 @@ class Conditioning:
     offset: int = 0                   # first raw sample kept
     accurate: float | None = None     # [Hz] cut-off of the states of the nonlinear columns
     motion_top: float | None = None   # [Hz] top of the motion's band (the cut-off's reason)
+    quantum: float = 0.0              # [rad] the encoder's step (0: no quantised position)
     #: E[second difference^2] / sigma^2 and the per-sample variance / sigma^2 of white raw
     #: noise of variance sigma^2 after the filter and decimation (1 and 6 without a filter)
     d2_gain: float = 6.0
@@ -237,8 +238,9 @@ def condition_like(cond: Conditioning, x: np.ndarray) -> np.ndarray:
 def conditioned_like(states, x: np.ndarray) -> np.ndarray:
     """Raw samples ``x`` of a log (one per row) conditioned as ``states`` (derivatives.States)
     conditioned its effort: e.g. the effort noise of a simulated log, to compare with."""
-    return np.concatenate([condition_like(c, x[raw]) for c, raw in
-                           zip(states.conditioning, states.raw_segments)])
+    out = np.concatenate([condition_like(c, x[raw]) for c, raw in
+                          zip(states.conditioning, states.raw_segments)])
+    return states.compared(out)
 
 
 def white_level(cond: Conditioning, residual: np.ndarray, usable: np.ndarray) -> tuple[float, int]:

@@ -18,7 +18,7 @@ spectrum). This adapts to encoder resolution and sample rate without a knob.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 from scipy import signal
@@ -27,6 +27,8 @@ from analysis.errors import InputError
 from validate.conditioning import (BAND_MARGIN, TRANSIENT_PERIODS, Conditioning, band_limited,
                                    choose_cutoff, noise_gain, plan, zero_phase)
 from validate.conditioning import resolution as encoder_resolution
+from validate.comparison import low_pass as comparison_low_pass, variance_share
+from validate.comparison import smooth as comparison_smooth
 from validate.data import AxisData
 
 POLYORDER = 3
@@ -71,6 +73,9 @@ class States:
     #: band-limited log: from the residual of the richest model, selection.full_model_noise);
     #: None: estimated from each residual tested (second differences)
     test_noise: float | None = None
+    #: per segment, the cut-off [Hz] at which effort and columns are low-passed once more
+    #: within the usable stretches (comparison.py), or None; empty: none anywhere
+    comparison: tuple[float | None, ...] = ()
     #: interpolants of the state series, built once (basis.shifted); not part of the value
     splines: dict = field(default_factory=dict, compare=False, repr=False)
 
@@ -84,13 +89,37 @@ class States:
             out[seg] = cond.smooth(out[seg])
         return out
 
+    def compared(self, x: np.ndarray) -> np.ndarray:
+        """``x`` (one value per sample, already through the effort's low-pass) through the
+        comparison band's second one (identity where there is none)."""
+        if not any(c is not None for c in self.comparison):
+            return x
+        memo = self.splines.get("comparison")
+        if memo is None or memo[0] is not self.comparison:
+            usable = self.usable
+            weights = [usable[seg].astype(float) for seg in self.segments]
+            norms = [None if cut is None else comparison_smooth(w, c, cut)
+                     for w, c, cut in zip(weights, self.conditioning, self.comparison)]
+            memo = (self.comparison, weights, norms)
+            self.splines["comparison"] = memo
+        out = np.array(x, dtype=float, copy=True)
+        for seg, cond, cut, weight, norm in zip(self.segments, self.conditioning, self.comparison,
+                                                memo[1], memo[2]):
+            if cut is not None:
+                out[seg] = comparison_low_pass(out[seg], weight, cond, cut, norm)
+        return out
+
     @property
     def inflation(self) -> float:
         """Low-frequency over per-sample noise power of the (filtered) effort, sample-weighted."""
         if not self.conditioning:
             return 1.0
         sizes = [seg.stop - seg.start for seg in self.segments]
-        return float(np.average([c.inflation for c in self.conditioning], weights=sizes))
+        cuts = self.comparison or (None,) * len(self.conditioning)
+        # the second low-pass keeps the low-frequency power and lowers the per-sample variance
+        values = [c.inflation / (variance_share(c, cut) if cut is not None else 1.0)
+                  for c, cut in zip(self.conditioning, cuts)]
+        return float(np.average(values, weights=sizes))
 
     @property
     def has_position(self) -> bool:
@@ -299,7 +328,10 @@ def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
         band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt)
-        plans.append((seg, dt, plan(1.0 / dt, band, length, top, velocity=data.qd is not None)))
+        cond = plan(1.0 / dt, band, length, top, velocity=data.qd is not None)
+        if cond.filtered and data.qd is None:
+            cond = replace(cond, quantum=encoder_resolution(data.q[seg]))
+        plans.append((seg, dt, cond))
         filtered_any |= plans[-1][2].filtered
     if filtered_any:
         max_delay = min(MAX_DELAY_S, max(max_delay, MIN_DELAY_RANGE))

@@ -188,10 +188,17 @@ _RICHEST_ORDER = ("asymmetric_friction", "offset", "gravity_error", "inertia_err
                   "position_ripple", "time_delay", "load_proportional_friction")
 
 
-def full_model_noise(states: States, nominal: EffortModel, fit_mask: np.ndarray) -> float:
-    """The test noise level from the residual of the richest model: every available cause
-    free at once. If the truth lies in the causes' span, what it leaves is noise; if not,
-    the level is high and the tests cautious."""
+def full_model_noise(states: States, nominal: EffortModel, fit_mask: np.ndarray
+                     ) -> tuple[float, np.ndarray]:
+    """The test noise level from the residual of the richest model (richest_model), and that
+    residual. If the truth lies in the causes' span, what it leaves is noise; if not, the
+    level is high and the tests cautious."""
+    rest = residual(richest_model(states, nominal, fit_mask), states)
+    return residual_noise(rest, states, fit_mask) * states.inflation, rest
+
+
+def richest_model(states: States, nominal: EffortModel, fit_mask: np.ndarray) -> EffortModel:
+    """The nominal model with every available cause free at once."""
     model, free, found = nominal, frozenset(), set()
     for name in _RICHEST_ORDER:
         cause = BY_NAME[name]
@@ -206,4 +213,4 @@ def full_model_noise(states: States, nominal: EffortModel, fit_mask: np.ndarray)
             continue
         model, found = result.model, found | {name}
         free = (free | set(cause.frees)) - set(cause.absorbs)
-    return residual_noise(residual(model, states), states, fit_mask) * states.inflation
+    return model
