@@ -16,10 +16,13 @@ FAMILY = replace(TUNING, duration=(10.0, 10.0))
 
 
 #: Issue 13's item 1 is not met in these cells yet (measured at seed 7, 10 s): a coarse
-#: encoder at a low rate leaves acceleration noise in the band (32x the floor at 500 Hz and
-#: 1e-3 rad a count, 6x at 1 kHz and 16 000 counts a radian); at 4 kHz the residual is at the
-#: floor but the noise level the tests use, from the richest model, is 3x it (cautious).
-#: Strict: a fix makes them pass, and then the marks go.
+#: encoder at a low rate leaves acceleration noise in the band even below the comparison
+#: band's cut-off (validate/comparison.py): 9x the floor at 500 Hz and 1e-3 rad a count,
+#: 2.2x at 1 kHz and 16 000 counts a radian, though the stretches are long: there the counts'
+#: error is not the white noise the band assumes (it is largest while the axis accelerates).
+#: At 4 kHz the residual is at the floor but the noise level the tests use, from the richest
+#: model above the motion's band, is 3x it (cautious). Strict: a fix makes them pass, and
+#: then the marks go.
 NOT_YET = pytest.mark.xfail(strict=True, reason="issue 13 item 1: residual not yet within 2x "
                             "of the effort-noise floor for every encoder and rate")
 
