@@ -176,9 +176,10 @@ def _validation(selection: Selection, states: States, validate_states: States | 
 
 def _conditioning(states: States) -> list[dict[str, Any]]:
     out = []
-    for cond in dict.fromkeys(states.conditioning):
+    cuts = states.comparison or (None,) * len(states.conditioning)
+    for cond, cut in dict.fromkeys(zip(states.conditioning, cuts)):
         out.append({"rate_hz": cond.rate, "cutoff_hz": cond.cutoff, "decimation": cond.step,
-                    "motion_band_hz": cond.motion_top})
+                    "motion_band_hz": cond.motion_top, "comparison_hz": cut})
     return out
 
 

@@ -215,7 +215,7 @@ class Engine:
             stride = max(1, round(act.period * 1e9 / self.base_dt_ns)) if act.period > 0 else 0
             plan.append((c, stride, slaves.get(name, []), type(c).step is TaskContext.step))
         self._plan = plan
-        self._tick = _fuse(plan, self.profile) if self.fused or self.profile is not None else None
+        self._tick = None     # generated at the first interpreted tick (a compiled run has none)
 
     def tick_period(self) -> float:
         """The base tick in seconds (the gcd of the periods), scheduling first if needed."""
@@ -260,7 +260,9 @@ class Engine:
         k = clock.tick
         prof = self.profile
         t0 = time.perf_counter_ns() if prof is not None else 0
-        if self._tick is not None and (self.fused or prof is not None):
+        if self.fused or prof is not None:
+            if self._tick is None:
+                self._tick = _fuse(self._plan, prof)  # type: ignore[arg-type]
             self._tick(k)
         else:
             self._run_plan(k)
