@@ -20,7 +20,8 @@ import networkx as nx
 
 from .activity import Activity
 from .clock import RealtimeClock, SimClock
-from .compiled import KernelRunner, jit_wanted
+from .compiled import jit_wanted
+from .runner import KernelRunner
 from .component import NEVER, TaskContext
 from .errors import ScheduleError, Terminated
 from .lifecycle import State

@@ -1,4 +1,4 @@
-"""A component's per-tick maths written once, as a compilable ``step`` function.
+"""A component's per-tick maths written once, as a compilable ``step_kernel`` function.
 
 A ``KernelComponent`` declares its maths as a plain function in numba's subset,
 
@@ -9,20 +9,21 @@ where ``p`` holds the parameters and ``x`` the state (flat float64 arrays, in th
 the class's ``kernel = Kernel(params=..., state=...)`` names their attributes), ``flow``
 the inputs' FlowStatus (NoData 0, OldData 1, NewData 2), then one float64 array per
 input port and one per output port, in declaration order (a ``double`` is an array of
-one; a ``bool`` or an ``int`` too, as 0.0/1.0 or the integer's value). The function
-writes every output and returns a status code: 0 for a normal tick,
-anything else for the component's ``on_status`` to turn into a message, a trip or the
-Exception state.
+one; a ``bool`` or an ``int`` too, as 0.0/1.0 or the integer's value). Each call gets
+zeros for its outputs and a fresh copy of its inputs' last samples. It returns a status
+code: 0 for a normal tick, anything else for the component's ``on_status`` to turn into
+a message, a trip or the Exception state. (Not ``step``: that is TaskContext's one
+cycle, which the engine calls.)
 
-(Not ``step``: that is TaskContext's one cycle, which the engine calls.) It runs in both
-modes. Interpreted (``--no-jit``), this module's
-``update_hook`` packs the ports and attributes into arrays, calls it and unpacks them.
-Compiled, the engine inlines it into one kernel for the whole graph
-(deployer/core/compiled.py), and packs and unpacks only between chunks of ticks. The
-shell (lifecycle, properties, operations, messages) stays Python.
+It runs in both modes. Interpreted (``--no-jit``), this module's ``update_hook`` packs
+the ports and attributes into arrays, calls it and unpacks them. Compiled, the engine
+inlines it into one kernel for the whole graph (deployer/core/compiled.py), and packs
+and unpacks only between chunks of ticks. The shell (lifecycle, properties, operations,
+messages) stays Python.
 """
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, ClassVar
@@ -78,7 +79,7 @@ def unflatten(flat: np.ndarray, like: list[Any]) -> list[Any]:
 
 
 class KernelComponent(TaskContext):
-    """A component whose update is its ``step`` function (see the module's docstring)."""
+    """A component whose update is its ``step_kernel`` (see the module's docstring)."""
 
     kernel: ClassVar[Kernel] = Kernel()
 
@@ -96,7 +97,7 @@ class KernelComponent(TaskContext):
     def on_status(self, code: int) -> None:
         """Turn a nonzero status code of ``step_kernel`` into its rule (override). By
         default the component enters the Exception state."""
-        raise LifecycleError(f"{self.name}: step returned status {code}")
+        raise LifecycleError(f"{self.name}: step_kernel returned status {code}")
 
     # -- the layout, shared with the compiled graph ---------------------------------------
     def kernel_inputs(self) -> list[InputPort]:
@@ -135,15 +136,17 @@ class KernelComponent(TaskContext):
             setattr(self, name, value)
 
     def output_sample(self, port: InputPort | OutputPort, value: np.ndarray) -> Any:
-        """The port's sample for the step's array: a float for a double, a bool, an int,
-        a copy for doubles."""
+        """The port's sample for the step's array: a float for a double, a bool, an int
+        (truncated; 0 for a value that is not finite, which no int holds), a copy for
+        doubles. It never raises: the compiled mode writes a chunk back whole."""
         kind = port.type
         if kind == "double":
             return float(value[0])
         if kind == "bool":
             return bool(value[0] != 0.0)
         if kind == "int":
-            return int(value[0])
+            v = float(value[0])
+            return int(v) if math.isfinite(v) else 0
         return value.copy()
 
     # -- the interpreted mode ---------------------------------------------------------------
