@@ -276,3 +276,19 @@ def test_interactive_realtime_opens_the_console_live_even_with_a_waiting_script(
     shown = [float(line.split()[0]) for line in out.splitlines() if line.endswith(" s") and line[0].isdigit()]
     assert shown and shown[0] > 0.0               # it ran on the wall clock while the console read
     assert "after the wait: true" in out           # the rest of the script, after quit
+
+
+def test_no_jit_runs_the_same_script_interpreted(tmp_path, capsys, monkeypatch):
+    import deployer.session as session
+    engines = []
+    real = session.Engine
+
+    def recording(*args, **kw):
+        engines.append(real(*args, **kw))
+        return engines[-1]
+
+    monkeypatch.setattr(session, "Engine", recording)
+    body = CHAIN + 'waitForInterrupt()\nprint.ln("slope ", Ramp.slope[0])\n'
+    assert main([script(tmp_path, body), "--duration", "0.01", "--quiet", "--no-jit"]) == 0
+    assert "slope 2" in capsys.readouterr().out
+    assert engines and engines[0].jit is False
