@@ -17,7 +17,8 @@ def measure(duration: float = 10.0, seed: int = 0) -> dict[str, Any]:
     return {"sim_seconds": sim, "wall_seconds": wall, "cpu_seconds": cpu,
             "sim_per_wall": sim / wall, "sim_per_cpu": sim / cpu,
             "us_per_tick_wall": wall / (sim * 1000.0) * 1e6, "norm2": f["norm2"],
-            "maximum": f["maximum"], "tripped": f["tripped"]}
+            "maximum": f["maximum"], "tripped": f["tripped"], "jit_refusal": f["jit_refusal"],
+            "with_step": f["with_step"], "components": f["components"]}
 
 
 def report(f: dict[str, Any]) -> str:
@@ -28,4 +29,6 @@ def report(f: dict[str, Any]) -> str:
         "   (target: at least 50 x)",
         f"  {f['sim_per_cpu']:8.2f} x real time (process CPU time)",
         f"  velocity error 2-norm {', '.join(f'{v:.6g}' for v in f['norm2'])}; safety tripped: {f['tripped']}",
+        f"  compiled: {'yes' if not f['jit_refusal'] else 'no, ' + f['jit_refusal']}; "
+        f"{f['with_step']} of {f['components']} components have a compilable step",
     ])

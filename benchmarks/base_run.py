@@ -13,6 +13,7 @@ import numpy as np
 
 from deployer import Session
 from deployer.cli import parse_value
+from deployer.core.kernel import KernelComponent
 
 SCRIPT = Path(__file__).resolve().parent.parent / "sergio" / "base.ops"
 
@@ -52,7 +53,11 @@ def run_base(duration: float, seed: int = 0, sets: dict[str, str] | None = None,
                    "norm2": [float(v) for v in np.atleast_1d(errors.norm2)],
                    "maximum": [float(v) for v in np.atleast_1d(errors.maximum)],
                    "tripped": bool(engine.components["Safety"].ports["error"].last),
-                   "exceptions": len(engine.exceptions), "printed": "\n".join(printed)}
+                   "exceptions": len(engine.exceptions), "printed": "\n".join(printed),
+                   # how far the graph is from one compiled kernel (issue 16)
+                   "jit_refusal": engine.jit_refusal,
+                   "with_step": sum(isinstance(c, KernelComponent) for c in engine.components.values()),
+                   "components": len(engine.components)}
         if engine.clock.realtime:
             figures["realtime"] = engine.clock.stats()
             figures["realtime_setup"] = engine.clock.setup.describe() if engine.clock.setup else ""
