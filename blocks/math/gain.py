@@ -1,15 +1,15 @@
 """MATH::Gain: element-wise gain."""
 from __future__ import annotations
 
-from deployer.core import Input, NewData, Output, Property, TaskContext, component
-from deployer.core.samples import conform
+from deployer.core import Input, Output, Property, component
+from deployer.core.kernel import Kernel, KernelComponent
 
 
 @component("MATH::Gain")
-class Gain(TaskContext):
-    """Multiply a vector element-wise by a gain vector: ``out = gain .* in``.
+class Gain(KernelComponent):
+    """Multiply a vector element-wise by a gain vector: ``out = gain .* in``, on each new input.
 
-    Start fails unless ``gain`` has ``vectorsize`` finite entries (the core checks the
+    Its maths is a compiled step (docs/writing-components.md, "A compiled step"). Start fails unless ``gain`` has ``vectorsize`` finite entries (the core checks the
     declaration, before start and on every write while running).
     """
 
@@ -21,7 +21,13 @@ class Gain(TaskContext):
     in_ = Input("doubles", name="in", event=True, size="vectorsize", doc="signal")
     out = Output("doubles", size="vectorsize", doc="gain .* in")
 
-    def update_hook(self) -> None:
-        status, x = self.in_.read()
-        if status == NewData:
-            self.out.write(self.gain * conform(self, "in", x, self.vectorsize))
+    kernel = Kernel(params=("gain",))
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+        if flow[0] != 2:          # only new data is multiplied and written
+            flow[1] = 0
+            return 0
+        for i in range(out.size):
+            out[i] = p[i] * u[i]
+        return 0

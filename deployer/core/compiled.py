@@ -38,6 +38,7 @@ from .kernel import KERNEL_TYPES, KernelComponent, step_of
 from .kernel_cache import load
 from .lifecycle import State
 from .ports import InputPort, OutputPort
+from .samples import conform
 
 #: Environment variable that turns the compiled mode off, as ``--no-jit`` does.
 NO_JIT_ENV = "DEPLOYER_NO_JIT"
@@ -123,10 +124,13 @@ class _Layout:
     state: list[slice]
     ports: list[list[slice]]                # per component, into B: inputs then outputs
     last: list[list[slice]]                 # per component, into L: its inputs
+    held: list[list[slice]]                 # per component, into O: its outputs' last samples
     flows: list[int]                        # per component: its first entry in F and seen
+    outs: list[int]                         # per component: its first output in ``wrote``
     sizes: list[tuple[int, ...]]            # per component: P, X and port sizes (staleness)
     buffer: int                             # the size of B
     lasts: int                              # the size of L
+    helds: int                              # the size of O
 
 
 def _sizes(comp: KernelComponent) -> tuple[int, ...]:
@@ -159,7 +163,7 @@ def _layout(plan: Plan) -> _Layout:
             at_b += w
         ports.append(spans)
         flows.append(at_f)
-        at_f += len(comp.kernel_inputs())
+        at_f += len(widths)          # the inputs' flows, then the outputs' "written" flags
     last, at_l = [], 0
     for i, comp in enumerate(comps):
         spans = []
@@ -169,9 +173,18 @@ def _layout(plan: Plan) -> _Layout:
             spans.append(slice(at_l, at_l + w))
             at_l += w
         last.append(spans)
+    held, outs, at_o, at_w = [], [], 0, 0
+    for i in range(len(comps)):
+        spans = []
+        for w in sizes[i][2 + len(inputs[i]):]:
+            spans.append(slice(at_o, at_o + w))
+            at_o += w
+        held.append(spans)
+        outs.append(at_w)
+        at_w += len(outputs[i])
     return _Layout(comps, [s for _, s, _, _ in plan], inputs, outputs, channel_of, source_of,
-                   {id(c): i for i, c in enumerate(comps)}, params, state, ports, last, flows, sizes,
-                   at_b, at_l)
+                   {id(c): i for i, c in enumerate(comps)}, params, state, ports, last, held, flows,
+                   outs, sizes, at_b, at_l, at_o)
 
 
 def _span(name: str, s: slice) -> str:
@@ -203,7 +216,7 @@ def _source(lay: _Layout) -> str:
     """The kernel's Python source: generated names and integers only."""
     lines = ["from numba import njit", "", "",
              "@njit(cache=True, nogil=True, boundscheck=True)",
-             "def kernel(k0, ticks, new, seen, ran, trig, P, X, F, B, L):",
+             "def kernel(k0, ticks, new, seen, trig, wrote, P, X, F, B, L, O):",
              "    done = 0",
              "    while done < ticks:",
              "        k = k0 + done"]
@@ -226,28 +239,34 @@ def _source(lay: _Layout) -> str:
                 lines.append(f"{pad}F[{f}] = seen[{f}]")
             else:
                 c = lay.channel_of[id(port.channels[0])]
-                out = lay.ports[src[0]][len(lay.inputs[src[0]]) + src[1]]
+                out = lay.held[src[0]][src[1]]
                 lines += [f"{pad}if new[{c}]:",
                           f"{pad}    new[{c}] = False",
                           f"{pad}    seen[{f}] = True",
                           f"{pad}    F[{f}] = 2",
-                          *_assign(pad + "    ", "L", keep.start, out.stop - out.start, f"B:{out.start}"),
+                          *_assign(pad + "    ", "L", keep.start, out.stop - out.start, f"O:{out.start}"),
                           f"{pad}else:",
                           f"{pad}    F[{f}] = seen[{f}]"]
             # the sample the step sees is fresh each time, as the interpreted hook's copy
             # (L holds zeros until the input first reads)
             lines += _copy(pad, into, keep, "L")
-        for j in range(len(lay.outputs[i])):      # outputs start as zeros, as interpreted
+        n_out = len(lay.outputs[i])
+        for j in range(n_out):      # outputs start as zeros, each to be written, as interpreted
             lines += _copy(pad, lay.ports[i][n_in + j], None, "B")
-        args = [_span("P", lay.params[i]), _span("X", lay.state[i]), f"F[{lay.flows[i]}:{lay.flows[i] + n_in}]"]
+            lines.append(f"{pad}F[{lay.flows[i] + n_in + j}] = 1")
+        f0 = lay.flows[i]
+        args = [_span("P", lay.params[i]), _span("X", lay.state[i]), f"F[{f0}:{f0 + n_in + n_out}]"]
         args += [_span("B", s) for s in lay.ports[i]]
         lines.append(f"{pad}s = step{i}({', '.join(args)})")
-        lines.append(f"{pad}ran[{i}] = True")
-        for port in lay.outputs[i]:
+        for j, port in enumerate(lay.outputs[i]):   # the step may leave an output unwritten
+            into, scratch = lay.held[i][j], lay.ports[i][n_in + j]
+            lines.append(f"{pad}if F[{f0 + n_in + j}] != 0:")
+            lines += _assign(pad + "    ", "O", into.start, into.stop - into.start, f"B:{scratch.start}")
+            lines.append(f"{pad}    wrote[{lay.outs[i] + j}] = True")
             for ch in port.channels:
-                lines.append(f"{pad}new[{lay.channel_of[id(ch)]}] = True")
+                lines.append(f"{pad}    new[{lay.channel_of[id(ch)]}] = True")
                 if ch.input.event:
-                    lines.append(f"{pad}trig[{lay.index[id(ch.input.owner)]}] = True")
+                    lines.append(f"{pad}    trig[{lay.index[id(ch.input.owner)]}] = True")
         lines += [f"{pad}if s != 0:", f"{pad}    return done, {i}, s"]
     lines += ["        done += 1", "    return done, -1, 0", ""]
     return "\n".join(lines)
@@ -286,32 +305,35 @@ class CompiledPlan:
                 return None
         new = np.array([ch.new for c in comps for p in c.kernel_outputs() for ch in p.channels],
                        dtype=np.bool_)
-        seen = np.array([p.last is not None for ins in lay.inputs for p in ins], dtype=np.bool_)
-        ran = np.zeros(len(comps), dtype=np.bool_)
+        n_flows = lay.flows[-1] + len(lay.sizes[-1]) - 2 if comps else 0
+        seen = np.zeros(n_flows, dtype=np.bool_)
         trig = np.array([c._triggered for c in comps], dtype=np.bool_)
+        wrote = np.zeros(lay.outs[-1] + len(lay.outputs[-1]) if comps else 0, dtype=np.bool_)
         P = np.concatenate(params + [np.zeros(0)])
         X = np.concatenate(states + [np.zeros(0)])
-        F = np.zeros(seen.size, dtype=np.int64)
-        B, L = np.zeros(lay.buffer), np.zeros(lay.lasts)
+        F = np.zeros(n_flows, dtype=np.int64)
+        B, L, O = np.zeros(lay.buffer), np.zeros(lay.lasts), np.zeros(lay.helds)
         for i in range(len(comps)):
-            n_in = len(lay.inputs[i])
             for m, port in enumerate(lay.inputs[i]):
+                seen[lay.flows[i] + m] = port.last is not None
                 if port.last is not None:
                     _fill(L[lay.last[i][m]], port.last)
             for j, port in enumerate(lay.outputs[i]):
                 if port.last is not None:
-                    _fill(B[lay.ports[i][n_in + j]], port.last)
-        done, stopped, code = self.kernel(k0, ticks, new, seen, ran, trig, P, X, F, B, L)
+                    _fill(O[lay.held[i][j]], port.last)
+        done, stopped, code = self.kernel(k0, ticks, new, seen, trig, wrote, P, X, F, B, L, O)
         for i, comp in enumerate(comps):
             comp._triggered = bool(trig[i])
             comp.unpack_state(X[lay.state[i]])
-            n_in = len(lay.inputs[i])
             for m, port in enumerate(lay.inputs[i]):
                 if seen[lay.flows[i] + m] and port.channels:
                     port.last = comp.output_sample(port, L[lay.last[i][m]])
+                    width = lay.last[i][m].stop - lay.last[i][m].start
+                    if port.type == "doubles" and width != comp.port_size(port):
+                        conform(comp, port.name, np.zeros(width), comp.port_size(port))  # its report
             for j, port in enumerate(lay.outputs[i]):
-                if ran[i]:
-                    port.last = comp.output_sample(port, B[lay.ports[i][n_in + j]])
+                if wrote[lay.outs[i] + j]:
+                    port.last = comp.output_sample(port, O[lay.held[i][j]])
                 for ch in port.channels:
                     ch.value = port.last
                     ch.new = bool(new[lay.channel_of[id(ch)]])

@@ -7,10 +7,12 @@ A ``KernelComponent`` declares its maths as a plain function in numba's subset,
 
 where ``p`` holds the parameters and ``x`` the state (flat float64 arrays, in the order
 the class's ``kernel = Kernel(params=..., state=...)`` names their attributes), ``flow``
-the inputs' FlowStatus (NoData 0, OldData 1, NewData 2), then one float64 array per
-input port and one per output port, in declaration order (a ``double`` is an array of
-one; a ``bool`` or an ``int`` too, as 0.0/1.0 or the integer's value). Each call gets
-zeros for its outputs and a fresh copy of its inputs' last samples. It returns a status
+the inputs' FlowStatus (NoData 0, OldData 1, NewData 2) followed by one flag per output
+(1: written; a step that leaves an output unwritten this time sets it to 0), then one
+float64 array per input port and one per output port, in declaration order (a
+``double`` is an array of one; a ``bool`` or an ``int`` too, as 0.0/1.0 or the
+integer's value). Each call gets zeros for its outputs and a fresh copy of its inputs'
+last samples, conformed to the port's size by the library's rule (core/samples.py). It returns a status
 code: 0 for a normal tick, anything else for the component's ``on_status`` to turn into
 a message, a trip or the Exception state. (Not ``step``: that is TaskContext's one
 cycle, which the engine calls.)
@@ -33,6 +35,7 @@ import numpy as np
 from .component import TaskContext
 from .errors import LifecycleError
 from .ports import InputPort, NoData, OutputPort
+from .samples import conform
 
 #: Port types a kernel carries, as float64 arrays (a bool as 0.0 or 1.0).
 KERNEL_TYPES = ("double", "doubles", "bool", "int")
@@ -152,25 +155,28 @@ class KernelComponent(TaskContext):
     # -- the interpreted mode ---------------------------------------------------------------
     def update_hook(self) -> None:
         """Run ``step_kernel`` once on arrays made from the ports and attributes."""
-        inputs = self.kernel_inputs()
-        flow = np.zeros(len(inputs), dtype=np.int64)
+        inputs, outputs = self.kernel_inputs(), self.kernel_outputs()
+        n_in = len(inputs)
+        flow = np.ones(n_in + len(outputs), dtype=np.int64)    # outputs: written, unless unset
         arrays = []
         for i, port in enumerate(inputs):
             status, sample = port.read()
             flow[i] = int(status)
             n = self.port_size(port)
-            arr = np.zeros(n)
-            if status != NoData:
-                values = np.atleast_1d(np.asarray(sample, dtype=float)).ravel()
-                arr[:min(n, values.size)] = values[:n]
+            if status == NoData:
+                arr = np.zeros(n)
+            elif port.type == "doubles":    # the library's size rule, and its report
+                arr = np.array(conform(self, port.name, sample, n), dtype=float)
+            else:
+                arr = np.array([float(sample)])
             arrays.append(arr)
-        outputs = self.kernel_outputs()
         outs = [np.zeros(self.port_size(p)) for p in outputs]
         x = self.pack_state()
         code = int(self.step_kernel(self.pack_params(), x, flow, *arrays, *outs))
         self.unpack_state(x)
-        for port, arr in zip(outputs, outs):
-            port.write(self.output_sample(port, arr))
+        for j, (port, arr) in enumerate(zip(outputs, outs)):
+            if flow[n_in + j]:
+                port.write(self.output_sample(port, arr))
         if code:
             self.on_status(code)
 

@@ -163,8 +163,9 @@ def load(source: str, steps: list[Callable[..., Any]], what: str) -> Callable[..
     return kernel
 
 
-#: The one signature of every generated kernel, ``kernel(k0, ticks, new, seen, ran, trig,
-#: P, X, F, B, L) -> (ticks done, component stopped at or -1, its status)``: compiled
+#: The one signature of every generated kernel, ``kernel(k0, ticks, new, seen, trig, wrote,
+#: P, X, F, B, L, O) -> (ticks done, component stopped at or -1, its status)``: compiled
 #: eagerly, so that a failure shows before the first chunk, not inside it.
 SIGNATURE = ("UniTuple(int64, 3)(int64, int64, boolean[::1], boolean[::1], boolean[::1], "
-             "boolean[::1], float64[::1], float64[::1], int64[::1], float64[::1], float64[::1])")
+             "boolean[::1], float64[::1], float64[::1], int64[::1], float64[::1], float64[::1], "
+             "float64[::1])")

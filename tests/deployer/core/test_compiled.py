@@ -528,3 +528,54 @@ def test_random_graphs_agree_in_both_modes(seed, caplog):
                       [ch.new for ch in p.channels]) for p in c.kernel_outputs() + c.kernel_inputs()]
         results.append(snap)
     assert same(results[0], results[1])
+
+
+def test_a_library_component_compiles_with_the_graph():
+    # MATH::Gain is written as a step: a chain of two runs as one kernel, and a sample of
+    # the wrong size follows the library's rule, with its report, in both modes
+    from blocks.math.gain import Gain
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        src, g1, g2 = e.add(Source("src")), e.add(Gain("g1")), e.add(Gain("g2"))
+        e.set_activity(src, Activity(0.002))
+        for g, k in ((g1, [2.0, -1.0]), (g2, [0.5, 4.0])):
+            g.vectorsize = 2
+            g.gain = np.array(k)
+        connect(src.out, g1.in_)        # 3 values into 2: the extra one is ignored
+        connect(g1.out, g2.in_)
+        for c in (src, g1, g2):
+            assert c.configure() and c.start()
+        e.run(0.1)
+        assert e.jit_refusal == "" or not jit
+        got.append((g2.out.last.tolist(), g1.out.last.tolist(), sorted(g1._reported)))
+    assert same(got[0], got[1])
+    assert got[1][1] == [2.0 * (1.0 + 0.5 * 49), -(2.0 + 0.5 * 49)] and got[1][2] == ["in:size"]
+
+
+def test_a_wake_up_and_a_trigger_asked_between_chunks_run_as_interpreted():
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        slow, src = e.add(Timer("slow")), e.add(Source("src"))
+        e.set_activity(slow, Activity(0.01))
+        e.set_activity(src, Activity(0.001))
+        for c in (slow, src):
+            assert c.configure() and c.start()
+        e.at(0.0415, lambda s=slow: s.wake_after(0.003))       # an operation's wake-up
+        e.at(0.0715, lambda s=slow: s._trigger_op())           # the trigger operation
+        e.run(0.2)
+        got.append((slow.t, slow._wake_tick, src.ticks))
+    assert got[0] == got[1] and got[1][0] == 22.0
+
+
+def test_the_cache_key_follows_the_globals_a_step_reads():
+    from deployer.core.kernel_cache import key_of
+
+    def step_reading(gain):
+        space = {"GAIN": gain}
+        exec("def step(p, x, flow, y):\n    y[0] = GAIN\n    return 0\n", space)  # noqa: S102
+        return space["step"]
+
+    assert key_of("source", [step_reading(2.0)]) != key_of("source", [step_reading(3.0)])
+    assert key_of("source", [step_reading(2.0)]) == key_of("source", [step_reading(2.0)])
