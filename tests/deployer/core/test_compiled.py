@@ -530,27 +530,36 @@ def test_random_graphs_agree_in_both_modes(seed, caplog):
     assert same(results[0], results[1])
 
 
-def test_a_library_component_compiles_with_the_graph():
-    # MATH::Gain is written as a step: a chain of two runs as one kernel, and a sample of
-    # the wrong size follows the library's rule, with its report, in both modes
+def test_library_components_compile_with_the_graph():
+    # MATH::Gain and SOURCES::ConstantSignal are written as steps: chains of them run as
+    # one kernel, and a sample of the wrong size follows the library's rule, with its
+    # report, in both modes
     from blocks.math.gain import Gain
+    from blocks.sources.constant_signal import ConstantSignal
     got = []
     for jit in (False, True):
         e = Engine(jit=jit)
         src, g1, g2 = e.add(Source("src")), e.add(Gain("g1")), e.add(Gain("g2"))
+        const, g3 = e.add(ConstantSignal("const")), e.add(Gain("g3"))
         e.set_activity(src, Activity(0.002))
-        for g, k in ((g1, [2.0, -1.0]), (g2, [0.5, 4.0])):
+        e.set_activity(const, Activity(0.005))
+        const.vector_size, const.value = 2, np.array([0.25, -3.0])
+        for g, k in ((g1, [2.0, -1.0]), (g2, [0.5, 4.0]), (g3, [3.0, 1.0 / 3.0])):
             g.vectorsize = 2
             g.gain = np.array(k)
         connect(src.out, g1.in_)        # 3 values into 2: the extra one is ignored
         connect(g1.out, g2.in_)
-        for c in (src, g1, g2):
+        connect(const.out, g3.in_)
+        for c in (src, g1, g2, const, g3):
             assert c.configure() and c.start()
+        e.at(0.05, lambda c=const: c.property("value").set([1.0, 2.0]))
         e.run(0.1)
         assert e.jit_refusal == "" or not jit
-        got.append((g2.out.last.tolist(), g1.out.last.tolist(), sorted(g1._reported)))
+        got.append((g2.out.last.tolist(), g1.out.last.tolist(), sorted(g1._reported),
+                    g3.out.last.tolist()))
     assert same(got[0], got[1])
     assert got[1][1] == [2.0 * (1.0 + 0.5 * 49), -(2.0 + 0.5 * 49)] and got[1][2] == ["in:size"]
+    assert same(got[1][3], [3.0, 2.0 / 3.0])
 
 
 def test_a_wake_up_and_a_trigger_asked_between_chunks_run_as_interpreted():
