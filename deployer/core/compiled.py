@@ -127,15 +127,18 @@ class _Layout:
     held: list[list[slice]]                 # per component, into O: its outputs' last samples
     flows: list[int]                        # per component: its first entry in F and seen
     outs: list[int]                         # per component: its first output in ``wrote``
+    n_flows: int                            # the size of F and seen
+    n_outs: int                             # the size of wrote
     sizes: list[tuple[int, ...]]            # per component: P, X and port sizes (staleness)
     buffer: int                             # the size of B
     lasts: int                              # the size of L
     helds: int                              # the size of O
 
 
-def _sizes(comp: KernelComponent) -> tuple[int, ...]:
+def _sizes(comp: KernelComponent, params: np.ndarray, state: np.ndarray) -> tuple[int, ...]:
+    """What the layout is generated for: the sizes of P, X and each port's array."""
     ports = comp.kernel_inputs() + comp.kernel_outputs()
-    return (comp.pack_params().size, comp.pack_state().size, *(comp.port_size(p) for p in ports))
+    return (params.size, state.size, *(comp.port_size(p) for p in ports))
 
 
 def _layout(plan: Plan) -> _Layout:
@@ -149,7 +152,7 @@ def _layout(plan: Plan) -> _Layout:
             for ch in port.channels:
                 channel_of[id(ch)] = len(channel_of)
                 source_of[id(ch.input)] = (i, j)
-    sizes = [_sizes(c) for c in comps]
+    sizes = [_sizes(c, c.pack_params(), c.pack_state()) for c in comps]
     params, state, ports, flows = [], [], [], []
     at_p = at_x = at_b = at_f = 0
     for comp, size in zip(comps, sizes):
@@ -184,32 +187,29 @@ def _layout(plan: Plan) -> _Layout:
         at_w += len(outputs[i])
     return _Layout(comps, [s for _, s, _, _ in plan], inputs, outputs, channel_of, source_of,
                    {id(c): i for i, c in enumerate(comps)}, params, state, ports, last, held, flows,
-                   outs, sizes, at_b, at_l, at_o)
+                   outs, at_f, at_w, sizes, at_b, at_l, at_o)
 
 
 def _span(name: str, s: slice) -> str:
     return f"{name}[{int(s.start)}:{int(s.stop)}]"
 
 
-def _assign(pad: str, target: str, a: int, n: int, value: str) -> list[str]:
-    """``target[a:a+n] = value`` (a source array's slice start, or a constant), as an
-    element assignment when n is 1: most ports carry one value, and the kernel's compile
-    time grows with its loops."""
+def _assign(pad: str, target: str, a: int, n: int, source: str | None = None, b: int = 0) -> list[str]:
+    """``target[a:a+n] = source[b:b+n]`` (zeros when ``source`` is None), as an element
+    assignment when n is 1: most ports carry one value, and the kernel's compile time
+    grows with its loops."""
     if n <= 0:
         return []
-    if value[0].isdigit():
-        return [f"{pad}{target}[{a}] = {value}" if n == 1 else f"{pad}{target}[{a}:{a + n}] = {value}"]
-    name, start = value.split(":")
-    b = int(start)
-    return [f"{pad}{target}[{a}] = {name}[{b}]" if n == 1 else
-            f"{pad}{target}[{a}:{a + n}] = {name}[{b}:{b + n}]"]
+    into = f"{target}[{a}]" if n == 1 else f"{target}[{a}:{a + n}]"
+    value = "0.0" if source is None else f"{source}[{b}]" if n == 1 else f"{source}[{b}:{b + n}]"
+    return [f"{pad}{into} = {value}"]
 
 
 def _copy(pad: str, into: slice, source: slice | None, what: str) -> list[str]:
     """Lines filling B[into] from ``what``[source] (zeros where it is shorter, or when None)."""
     n = 0 if source is None else min(into.stop - into.start, source.stop - source.start)
-    lines = _assign(pad, "B", into.start, n, f"{what}:{source.start}") if n else []
-    return lines + _assign(pad, "B", into.start + n, into.stop - into.start - n, "0.0")
+    lines = _assign(pad, "B", into.start, n, what, source.start) if source is not None else []
+    return lines + _assign(pad, "B", into.start + n, into.stop - into.start - n)
 
 
 def _source(lay: _Layout) -> str:
@@ -244,7 +244,7 @@ def _source(lay: _Layout) -> str:
                           f"{pad}    new[{c}] = False",
                           f"{pad}    seen[{f}] = True",
                           f"{pad}    F[{f}] = 2",
-                          *_assign(pad + "    ", "L", keep.start, out.stop - out.start, f"O:{out.start}"),
+                          *_assign(pad + "    ", "L", keep.start, out.stop - out.start, "O", out.start),
                           f"{pad}else:",
                           f"{pad}    F[{f}] = seen[{f}]"]
             # the sample the step sees is fresh each time, as the interpreted hook's copy
@@ -261,7 +261,7 @@ def _source(lay: _Layout) -> str:
         for j, port in enumerate(lay.outputs[i]):   # the step may leave an output unwritten
             into, scratch = lay.held[i][j], lay.ports[i][n_in + j]
             lines.append(f"{pad}if F[{f0 + n_in + j}] != 0:")
-            lines += _assign(pad + "    ", "O", into.start, into.stop - into.start, f"B:{scratch.start}")
+            lines += _assign(pad + "    ", "O", into.start, into.stop - into.start, "B", scratch.start)
             lines.append(f"{pad}    wrote[{lay.outs[i] + j}] = True")
             for ch in port.channels:
                 lines.append(f"{pad}    new[{lay.channel_of[id(ch)]}] = True")
@@ -299,19 +299,16 @@ class CompiledPlan:
         comps = lay.comps
         params = [c.pack_params() for c in comps]
         states = [c.pack_state() for c in comps]
-        for c, p, x, size in zip(comps, params, states, lay.sizes):
-            if (p.size, x.size) != size[:2] or \
-                    tuple(c.port_size(q) for q in c.kernel_inputs() + c.kernel_outputs()) != size[2:]:
-                return None
+        if any(_sizes(c, p, x) != size for c, p, x, size in zip(comps, params, states, lay.sizes)):
+            return None
         new = np.array([ch.new for c in comps for p in c.kernel_outputs() for ch in p.channels],
                        dtype=np.bool_)
-        n_flows = lay.flows[-1] + len(lay.sizes[-1]) - 2 if comps else 0
-        seen = np.zeros(n_flows, dtype=np.bool_)
+        seen = np.zeros(lay.n_flows, dtype=np.bool_)
         trig = np.array([c._triggered for c in comps], dtype=np.bool_)
-        wrote = np.zeros(lay.outs[-1] + len(lay.outputs[-1]) if comps else 0, dtype=np.bool_)
+        wrote = np.zeros(lay.n_outs, dtype=np.bool_)
         P = np.concatenate(params + [np.zeros(0)])
         X = np.concatenate(states + [np.zeros(0)])
-        F = np.zeros(n_flows, dtype=np.int64)
+        F = np.zeros(lay.n_flows, dtype=np.int64)
         B, L, O = np.zeros(lay.buffer), np.zeros(lay.lasts), np.zeros(lay.helds)
         for i in range(len(comps)):
             for m, port in enumerate(lay.inputs[i]):

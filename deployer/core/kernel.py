@@ -85,6 +85,9 @@ class KernelComponent(TaskContext):
     """A component whose update is its ``step_kernel`` (see the module's docstring)."""
 
     kernel: ClassVar[Kernel] = Kernel()
+    #: (inputs, outputs) as of the last start: ports change only at configure, and the
+    #: interpreted update runs every tick
+    _kernel_ports: tuple[list[InputPort], list[OutputPort]] = ([], [])
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
@@ -126,15 +129,19 @@ class KernelComponent(TaskContext):
 
     def pack_params(self) -> np.ndarray:
         """The parameter array from the attributes."""
-        return flatten([getattr(self, a) for a in self.kernel.params])
+        names = self.kernel.params
+        return flatten([getattr(self, a) for a in names]) if names else np.zeros(0)
 
     def pack_state(self) -> np.ndarray:
         """The state array from the attributes."""
-        return flatten([getattr(self, a) for a in self.kernel.state])
+        names = self.kernel.state
+        return flatten([getattr(self, a) for a in names]) if names else np.zeros(0)
 
     def unpack_state(self, x: np.ndarray) -> None:
         """Write the state array back into the attributes, in their own shapes."""
         names = self.kernel.state
+        if not names:
+            return
         for name, value in zip(names, unflatten(x, [getattr(self, a) for a in names])):
             setattr(self, name, value)
 
@@ -153,9 +160,13 @@ class KernelComponent(TaskContext):
         return value.copy()
 
     # -- the interpreted mode ---------------------------------------------------------------
+    def _start_checked(self) -> bool | None:
+        self._kernel_ports = (self.kernel_inputs(), self.kernel_outputs())
+        return super()._start_checked()
+
     def update_hook(self) -> None:
         """Run ``step_kernel`` once on arrays made from the ports and attributes."""
-        inputs, outputs = self.kernel_inputs(), self.kernel_outputs()
+        inputs, outputs = self._kernel_ports
         n_in = len(inputs)
         flow = np.ones(n_in + len(outputs), dtype=np.int64)    # outputs: written, unless unset
         arrays = []
