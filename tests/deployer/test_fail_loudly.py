@@ -137,8 +137,11 @@ def _rows(path):
 def _wait_for(path, rows, timeout=60.0):
     t0 = time.monotonic()
     while time.monotonic() - t0 < timeout:
-        if path.exists() and path.stat().st_size > 0 and len(_rows(path)) > rows:
-            return
+        try:        # the command line's probe creates and removes the file before the run
+            if path.stat().st_size > 0 and len(_rows(path)) > rows:
+                return
+        except FileNotFoundError:
+            pass
         time.sleep(0.02)
     raise AssertionError(f"{path} did not reach {rows} rows")
 
