@@ -5,13 +5,12 @@ import operator
 
 import numpy as np
 
-from deployer.core import Input, NewData, Output, Property, TaskContext, component
-from deployer.core.samples import conform
-
+from deployer.core import Input, Output, Property, component
+from deployer.core.kernel import Kernel, KernelComponent
 
 
 @component("MATH::MatrixTransform")
-class MatrixTransform(TaskContext):
+class MatrixTransform(KernelComponent):
     """Multiply a vector by an ``Nrows`` x ``Ncolumns`` matrix: ``out = M @ in``.
 
     The rows are the properties ``function1`` .. ``functionNrows`` (each ``Ncolumns``
@@ -22,6 +21,7 @@ class MatrixTransform(TaskContext):
     Bad data: the size of ``in`` follows the library's rule (missing elements read as 0,
     extra ones are ignored, reported once: deployer/core/samples.py); a NaN element of
     ``in`` makes every element of ``out`` NaN (``0 * NaN`` is NaN: no zero in a row hides it).
+    Its maths is a compiled step (docs/writing-components.md, "A compiled step").
     """
 
     Nrows = Property("int", 1, "rows of the matrix = size of out", min=1, structural=True)
@@ -30,10 +30,12 @@ class MatrixTransform(TaskContext):
     in_ = Input("doubles", name="in", event=True, size="Ncolumns", doc="input vector")
     out = Output("doubles", size="Nrows", doc="M @ in")
 
+    kernel = Kernel(params=("entries",))
+
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.matrix = np.zeros((0, 0))
-        self._dot = None
+        self._row_refs: tuple[np.ndarray, ...] = ()
 
     def configure_hook(self) -> bool:
         for i in range(1, self.Nrows + 1):
@@ -53,23 +55,22 @@ class MatrixTransform(TaskContext):
 
     def _use(self, rows: tuple[np.ndarray, ...]) -> None:
         self.matrix = np.vstack(rows)
-        # With more than one row and column, ndarray.dot makes the same BLAS call as @
-        # (cblas_dgemv, row-major no-trans there, column-major trans here: one call in
-        # the library), so the same bits, at half the call overhead (the bus plants use it
-        # likewise). A row or column vector takes other paths in dot (ddot, a scalar
-        # product): those shapes keep @.
-        self._dot = self.matrix.dot if min(self.matrix.shape) > 1 else None
         # a property write stores a new array, so identity tells whether a row changed
         self._row_refs = rows
 
-    def update_hook(self) -> None:
-        status, x = self.in_.read()
-        if status != NewData:
-            return
-        x = conform(self, "in", x, self.Ncolumns)
+    @property
+    def entries(self) -> np.ndarray:
+        """The matrix, row by row: the step's parameters."""
         rows = self._rows()
         if not all(map(operator.is_, rows, self._row_refs)):
             self._use(rows)  # a script wrote a row while running (the core validated it)
-        # x contiguous: the same gemv arguments both ways (a strided x may make @ skip BLAS)
-        self.out.write(self._dot(x) if self._dot is not None and x.flags.c_contiguous
-                       else self.matrix @ x)
+        return self.matrix.ravel()
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+        if flow[0] != 2:          # only a new sample is transformed and written
+            flow[1] = 0
+            return 0
+        # matmul, as the interpreted mode always did: its bits (numba's is BLAS's gemv too)
+        out[:] = p[:out.size * u.size].reshape((out.size, u.size)) @ u
+        return 0

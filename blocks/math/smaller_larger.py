@@ -3,9 +3,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from deployer.core import NewData, Property, TaskContext, component
+from typing import Any
+
+from deployer.core import Property, component
+from deployer.core.kernel import Kernel, KernelComponent
 from deployer.core.msgs import Bool
-from deployer.core.samples import conform
 
 from ._support import one_per_element
 
@@ -13,7 +15,7 @@ _ONE_PER_ELEMENT = one_per_element("input_sizes")
 
 
 @component("MATH::SmallerLarger")
-class SmallerLarger(TaskContext):
+class SmallerLarger(KernelComponent):
     """Per element k (over all inputs, in order): is ``x_k < bound_k`` (smaller 1) or
     ``x_k > bound_k`` (smaller 0)? Strict comparisons.
 
@@ -26,7 +28,9 @@ class SmallerLarger(TaskContext):
     ignored, reported once: deployer/core/samples.py). A NaN element compares false both
     ways, as in C++: its output is written false (reported once), which is what a
     Safety's additional safety trips on (SERGIO's motor-temperature and emergency-line
-    checks say true while all is well).
+    checks say true while all is well). Its maths is a compiled step
+    (docs/writing-components.md, "A compiled step"); with ``direct_to_ROS`` its message
+    outputs keep it in Python.
     """
 
     numberofinports = Property("int", 1, "number of input ports", min=1, structural=True)
@@ -60,20 +64,39 @@ class SmallerLarger(TaskContext):
         self.spans = list(zip(offsets[:-1], offsets[1:]))  # (lo, hi) per input
         return True
 
-    def update_hook(self) -> None:
-        # plain floats and ints: the same comparisons without numpy scalars
-        bounds = self.bound_values.tolist()
-        smaller, ros = self.smaller, self.direct_to_ROS
-        for port, (lo, hi) in zip(self.inputs, self.spans):
-            status, x = port.read()
-            if status != NewData:
+    kernel = Kernel(params=("numberofinports", "bound_values", "smaller"))
+
+    @staticmethod
+    def step_kernel(p, x, flow, ports):  # type: ignore[no-untyped-def]
+        n_in = int(p[0])
+        total = len(ports) - n_in
+        nan = 0                     # one bit per input that held NaN
+        k = 0
+        for m in range(n_in):
+            u = ports[m]
+            if flow[m] != 2:        # only a new sample writes its elements' outputs
+                for e in range(u.size):
+                    flow[n_in + k + e] = 0
+                k += u.size
                 continue
-            for k, xk in enumerate(conform(self, port.name, x, hi - lo).tolist(), start=lo):
+            for e in range(u.size):
+                xk, bound = u[e], p[1 + k]
                 if xk != xk:
-                    self.report_once(f"{port.name}:nan", f"input {port.name} received NaN: it "
-                                     "compares false either way, so its output reads false")
-                result = bool(xk < bounds[k]) if smaller[k] == 1 else bool(xk > bounds[k])
-                self.outputs[k].write(Bool(result) if ros else result)
+                    nan |= 1 << m
+                below = xk < bound if p[1 + total + k] == 1.0 else xk > bound
+                ports[n_in + k][0] = 1.0 if below else 0.0
+                k += 1
+        return nan
+
+    def on_status(self, code: int) -> None:
+        for m, port in enumerate(self.inputs):
+            if code >> m & 1:
+                self.report_once(f"{port.name}:nan", f"input {port.name} received NaN: it "
+                                 "compares false either way, so its output reads false")
+
+    def output_sample(self, port: Any, value: Any) -> Any:
+        sample = super().output_sample(port, value) if port.type == "bool" else bool(value[0] != 0.0)
+        return Bool(sample) if self.direct_to_ROS else sample
 
     def cleanup_hook(self) -> None:
         self.inputs, self.outputs = [], []

@@ -81,6 +81,8 @@ class Supervisor(TaskContext):
     cycle, and none in a cycle whose frame was lost, or once it stopped).
     """
 
+    reaches_peers = True      # it starts and stops the components it finds, peers or not
+
     ebuttonorder = Property("strings", [], "emergency buttons, each one of Wireless, Wired, "
                             "Reset, Endswitch: one std_msgs/Bool input ebutton<Name> each (true = pressed)")
     restart_aftererror = Property("bool", False, "true: RESET of a part in Error also STARTs it")

@@ -45,6 +45,12 @@ class TaskContext(Service):
     #: unit delay): connections into such a component do not order the schedule, so it
     #: may close a feedback loop.
     feedthrough: ClassVar[bool] = True
+    #: Whether the update may read or change other components (their properties, states
+    #: or operations), not only its own ports and attributes and its slaves'. None: when
+    #: it has peers, the way an RTT component reaches others. Between compiled components
+    #: the engine writes their state back before such an update and reads it again after
+    #: (deployer/core/segments.py), so that it sees them as in the interpreted mode.
+    reaches_peers: ClassVar[bool | None] = None
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)

@@ -279,12 +279,13 @@ class Engine:
         """Why the last chunk did not run compiled ("" when it did)."""
         return self.kernels.refusal if self.jit else "the compiled mode is off (--no-jit)"
 
-    def _run_plan(self, k: int, start: int = 0) -> None:
+    def _run_plan(self, k: int, start: int = 0, stop: int | None = None) -> None:
         """The plain schedule: one pass over the plan (``_fuse`` generates the same), from
-        its entry ``start`` on (the rest of a tick a compiled chunk stopped in)."""
+        its entry ``start`` on (the rest of a tick a compiled chunk stopped in) to ``stop``
+        (a run of Python components between compiled ones)."""
         # TaskContext.step inlined for components that keep it (the hot loop of every
         # run); State members are singletons, so ``is`` is the exact test
-        for comp, stride, slaves, inline in self._plan[start:]:  # type: ignore[index]
+        for comp, stride, slaves, inline in self._plan[start:stop]:  # type: ignore[index]
             if comp._triggered or (stride and k % stride == 0) or k >= comp._wake_tick:
                 comp._triggered = False
                 comp._wake_tick = NEVER

@@ -9,7 +9,8 @@ where ``p`` holds the parameters and ``x`` the state (flat float64 arrays, in th
 the class's ``kernel = Kernel(params=..., state=...)`` names their attributes), ``flow``
 the inputs' FlowStatus (NoData 0, OldData 1, NewData 2) followed by one flag per output
 (1: written; a step that leaves an output unwritten this time sets it to 0), then one
-float64 array per input port and one per output port, in declaration order (a
+float64 array per input port and one per output port, in declaration order, or all of
+them as one tuple for a step declared ``step_kernel(p, x, flow, ports)`` (a
 ``double`` is an array of one; a ``bool`` or an ``int`` too, as 0.0/1.0 or the
 integer's value). Each call gets zeros for its outputs and a fresh copy of its inputs'
 last samples, conformed to the port's size by the library's rule (core/samples.py). It returns a status
@@ -25,6 +26,7 @@ messages) stays Python.
 """
 from __future__ import annotations
 
+import inspect
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -88,6 +90,7 @@ class KernelComponent(TaskContext):
     #: (inputs, outputs) as of the last start: ports change only at configure, and the
     #: interpreted update runs every tick
     _kernel_ports: tuple[list[InputPort], list[OutputPort]] = ([], [])
+    _kernel_tuple = False
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
@@ -115,8 +118,10 @@ class KernelComponent(TaskContext):
         return [p for p in self.all_ports() if isinstance(p, OutputPort)]
 
     def port_size(self, port: InputPort | OutputPort) -> int:
-        """The number of floats ``port`` carries (1 for a double, a bool or an int)."""
-        if port.type in SCALAR_TYPES:
+        """The number of floats ``port`` carries (1 for a double, a bool or an int, and for
+        an output of a message type that the component's ``output_sample`` makes from
+        one float; such a port keeps the component in Python)."""
+        if port.type != "doubles":
             return 1
         size = port.size
         if size is None:
@@ -162,6 +167,7 @@ class KernelComponent(TaskContext):
     # -- the interpreted mode ---------------------------------------------------------------
     def _start_checked(self) -> bool | None:
         self._kernel_ports = (self.kernel_inputs(), self.kernel_outputs())
+        self._kernel_tuple = takes_tuple(step_of(type(self)))
         return super()._start_checked()
 
     def update_hook(self) -> None:
@@ -183,13 +189,26 @@ class KernelComponent(TaskContext):
             arrays.append(arr)
         outs = [np.zeros(self.port_size(p)) for p in outputs]
         x = self.pack_state()
-        code = int(self.step_kernel(self.pack_params(), x, flow, *arrays, *outs))
+        if self._kernel_tuple:
+            code = int(self.step_kernel(self.pack_params(), x, flow, (*arrays, *outs)))
+        else:
+            code = int(self.step_kernel(self.pack_params(), x, flow, *arrays, *outs))
         self.unpack_state(x)
         for j, (port, arr) in enumerate(zip(outputs, outs)):
             if flow[n_in + j]:
                 port.write(self.output_sample(port, arr))
         if code:
             self.on_status(code)
+
+
+def takes_tuple(fn: Callable[..., int] | None) -> bool:
+    """Whether a step takes its port arrays as one tuple, ``step_kernel(p, x, flow, ports)``:
+    the form for a component whose ports are made at configure, in any number (numba
+    inlines no ``*ports``)."""
+    if fn is None:
+        return False
+    names = inspect.signature(fn).parameters
+    return list(names)[3:] == ["ports"] and len(names) == 4
 
 
 def step_of(cls: type) -> Callable[..., int] | None:

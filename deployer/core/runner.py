@@ -19,9 +19,10 @@ import time
 from collections.abc import Iterator
 from typing import TYPE_CHECKING
 
-from .compiled import CompiledPlan, handle_status, live_refusal, refusal
+from .compiled import CompiledPlan, handle_status, live_refusal, numba_available, refusal
 from .errors import LifecycleError
 from .kernel_cache import CompileFailed
+from .segments import Split
 
 if TYPE_CHECKING:
     from .engine import Engine
@@ -60,12 +61,16 @@ class KernelRunner:
         self.refusal = ""                   # why the last chunk did not run compiled
         self._shape: str | None = None      # refusal() of the current plan, once
         self._plan: CompiledPlan | None = None
+        self._split: Split | None = None    # the plan cut around its Python components
+        self._broken = False                # the plan's kernel failed: interpreted from now on
         self._chunk = 2000                  # ticks of the next chunk, adapted to CHUNK_SECONDS
 
     def forget(self) -> None:
         """The schedule changed: look at it again before the next chunk."""
         self._shape = None
         self._plan = None
+        self._split = None
+        self._broken = False
 
     def _refuse(self, why: str) -> int:
         if why != self.refusal:
@@ -85,13 +90,13 @@ class KernelRunner:
         if self._shape is None:
             self._shape = refusal(plan)  # type: ignore[arg-type]
         why = self._shape or live_refusal(plan)  # type: ignore[arg-type]
-        if why:
-            return self._refuse(why)
         clock = e.clock
         k0 = clock.tick
         ticks = self._chunk
         for limit in [s.time for s in e._scheduled[:1]] + ([] if end is None else [end]):
             ticks = min(ticks, _ticks_before(clock.dt_ns, k0, limit))  # stop before the loop would
+        if why:
+            return self._run_split(why, k0, ticks)
         if ticks < self.MIN_CHUNK:
             return 0            # too short to pay the packing: not a refusal of the schedule
         try:
@@ -112,6 +117,7 @@ class KernelRunner:
             again = isinstance(exc, CompileFailed) and exc.again
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
             self._shape = f"the compiled schedule failed ({type(exc).__name__}: {first})"
+            self._broken = True             # not tried again as segments either
             if not again:
                 log.warning("%s; the run goes on interpreted", self._shape)
             self._plan = None
@@ -126,6 +132,33 @@ class KernelRunner:
         e._run_plan(clock.tick, start=chunk.stopped_at + 1)
         clock.tick += 1
         return chunk.done + 1
+
+    def _run_split(self, why: str, k0: int, ticks: int) -> int:
+        """The plan as segments around what keeps it from one kernel (deployer/core/segments.py)."""
+        e = self.engine
+        if self._split is None:
+            self._split = Split(e, e._plan)  # type: ignore[arg-type]
+        split = self._split
+        if self._broken or not split.compilable() or not numba_available():
+            return self._refuse(why)
+        if ticks < self.MIN_CHUNK:
+            return 0
+        started = time.perf_counter()
+        try:
+            with _signals_held():
+                done = split.run(k0, ticks)
+        except Exception as exc:  # noqa: BLE001 - a fault of the split itself: interpreted on
+            self._broken = True
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+            log.warning("the split schedule failed (%s: %s); the run goes on interpreted",
+                        type(exc).__name__, first)
+            return self._refuse(why)
+        if not done:
+            return self._refuse(why)
+        self.refusal = f"{why} (the compiled components around it run as kernels)"
+        per_tick = (time.perf_counter() - started) / done
+        self._chunk = int(min(self.MAX_CHUNK, max(self.MIN_CHUNK, self.CHUNK_SECONDS / max(per_tick, 1e-9))))
+        return done
 
 
 def _ticks_before(dt_ns: int, k0: int, t: float) -> int:

@@ -10,7 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from deployer.core import Activity, Engine, Input, Output, State, connect
+from deployer.core import Activity, Engine, Input, NewData, NoData, Output, State, TaskContext, connect
 from deployer.core.compiled import NO_JIT_ENV, jit_wanted
 from deployer.core.kernel import Kernel, KernelComponent
 from runtime_parts import Scale
@@ -588,3 +588,160 @@ def test_the_cache_key_follows_the_globals_a_step_reads():
 
     assert key_of("source", [step_reading(2.0)]) != key_of("source", [step_reading(3.0)])
     assert key_of("source", [step_reading(2.0)]) == key_of("source", [step_reading(2.0)])
+
+
+# -- a schedule split around Python components --------------------------------------------
+class PyBlock(TaskContext):
+    """A Python component between compiled ones: out = acc, acc += g * sum(in); with
+    ``reach``, every 7th run it changes a compiled peer's parameter and every 23rd stops
+    and starts it (as a supervisor does)."""
+    inp = Input("doubles", name="in")
+    ev = Input("doubles", event=True)
+    out = Output("doubles", size=2)
+    g = 0.25
+    reaches_peers = False
+
+    def __init__(self, name, peer=None):
+        super().__init__(name)
+        self.peer, self.acc, self.runs = peer, 0.0, 0
+
+    def update_hook(self):
+        self.runs += 1
+        for port in (self.inp, self.ev):
+            status, v = port.read()
+            if status != NoData:
+                self.acc += self.g * float(np.sum(v)) + (1.0 if status == NewData else 0.0)
+        self.out.write([self.acc, float(self.runs)])
+        if self.peer is not None:
+            if self.runs % 7 == 0:
+                self.peer.g = -self.peer.g
+            if self.runs % 23 == 0:
+                self.peer.stop()
+            if self.runs % 23 == 5:
+                self.peer.start()
+
+
+class Reaching(PyBlock):
+    reaches_peers = True
+
+
+def _mixed_graph(seed, jit):
+    import random
+    e, comps, pieces = _random_graph(seed, jit)
+    r = random.Random(seed + 100)
+    kernels = list(comps)
+    for c in kernels:
+        c.stop()
+    pys = []
+    for n in range(r.randint(1, 3)):
+        cls = Reaching if n == 0 else PyBlock
+        py = e.add(cls(f"py{n}", peer=r.choice(kernels) if n == 0 else None))
+        e.set_activity(py, Activity(r.choice([0.001, 0.002, 0.0])))
+        pys.append(py)
+    for py in pys:      # fed by compiled components, and feeding them (ports left open get none)
+        connect(r.choice(r.choice(kernels).kernel_outputs()), py.inp)
+        connect(r.choice(r.choice(kernels).kernel_outputs()), py.ev)
+        free = [p for c in kernels for p in c.kernel_inputs() if not p.channels]
+        if free:
+            connect(py.out, r.choice(free))
+    for c in kernels + pys:
+        assert c.configure() and c.start()
+    return e, kernels + pys, pieces
+
+
+def _mixed_snapshot(e, comps):
+    snap = [e.clock.tick]
+    for c in comps:
+        snap.append((c.name, c.state, list(getattr(c, "acc", [0.0])) if isinstance(c, KernelComponent)
+                     else [c.acc, c.runs], getattr(c, "g", None)))
+        ports = c.kernel_outputs() + c.kernel_inputs() if isinstance(c, KernelComponent) else \
+            [c.out, c.inp, c.ev]
+        snap += [(p.full_name, None if p.last is None else np.atleast_1d(p.last).tolist(),
+                  [ch.new for ch in p.channels]) for p in ports]
+    return snap
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_a_schedule_split_around_python_components_agrees_in_both_modes(seed):
+    results = []
+    for jit in (False, True):
+        e, comps, pieces = _mixed_graph(seed, jit)
+        for d in pieces + [0.3]:
+            e.run(d)
+        results.append(_mixed_snapshot(e, comps))
+        if jit:
+            assert "run as kernels" in e.jit_refusal, e.jit_refusal
+    assert same(results[0], results[1])
+
+
+def test_a_status_code_in_a_split_schedule_is_handled_in_its_tick():
+    (e0, c0, a), (e1, c1, b) = run_both(0.5, trip=0.05, python_part=True)
+    assert e0.exceptions == e1.exceptions and len(e1.exceptions) == 1
+    assert c1[1].state is State.Exception
+    assert_same(a, b)
+    assert c0[4].ran_at == c1[4].ran_at
+
+
+class Widening(TaskContext):
+    """A Python writer whose sample grows from 2 to 4 values at ``width``'s write."""
+    out = Output("doubles")
+    width = 2
+    reaches_peers = False
+
+    def update_hook(self):
+        self.out.write([self.time()] * self.width)
+
+
+@pytest.mark.parametrize("cls", [Overrun, Integrate])
+def test_a_failing_step_or_a_resized_sample_in_a_split_schedule(cls, caplog):
+    # beside a Python component: an IndexError puts the component in Exception at the same
+    # tick in both modes; a Python sample that changes size mid-run is conformed in both
+    outcomes = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        w, c = e.add(Widening("w")), e.add(cls("c"))
+        for comp in (w, c):
+            e.set_activity(comp, Activity(0.001))
+        if cls is Integrate:
+            connect(w.out, c.u)
+            e.at(0.0405, lambda w=w: setattr(w, "width", 4))
+        assert w.configure() and c.configure() and w.start() and c.start()
+        e.run(0.1)
+        state = list(c.xi) if cls is Integrate else None
+        outcomes.append((c.state, [(t, n) for t, n, _ in e.exceptions], state,
+                         None if c.kernel_outputs()[0].last is None else list(c.kernel_outputs()[0].last)))
+        if jit:
+            assert "run as kernels" in e.jit_refusal or cls is Overrun
+    assert same(outcomes[0], outcomes[1])
+    assert (outcomes[1][0] is State.Exception) == (cls is Overrun)
+
+
+def test_a_python_component_reaches_others_when_it_has_peers_or_says_so():
+    from deployer.core.segments import reaches
+    a, b = Scale("a"), Scale("b")
+    assert not reaches(a)
+    a.peers["b"] = b            # addPeer: the RTT way to another component's operations
+    assert reaches(a)
+    assert reaches(Reaching("r")) and not reaches(PyBlock("p"))
+    from blocks.supervisory.supervisor import Supervisor
+    assert reaches(Supervisor("s"))   # it starts and stops the components it finds, peers or not
+
+
+def test_a_tap_that_fails_fails_its_writer_in_both_modes():
+    outcomes = []
+    for jit in (False, True):
+        e, comps = deploy(jit)
+
+        class Tap:
+            n = 0
+
+            def push(self, sample):
+                Tap.n += 1
+                if Tap.n == 30:
+                    raise OSError("disk full")
+
+        comps[1].y.sinks.append(Tap())
+        e.run(0.1)
+        outcomes.append(([(t, n, m) for t, n, m in e.exceptions], snapshot(comps)))
+    assert outcomes[0][0] == outcomes[1][0] and "disk full" in outcomes[1][0][0][2]
+    assert_same(outcomes[0][1], outcomes[1][1])

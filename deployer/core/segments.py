@@ -1,0 +1,290 @@
+"""A schedule split around its Python components: the runs of compiled components between
+them are kernels called once a tick, with their state kept in the kernels' arrays.
+
+When some component of a plan has no compilable step (a supervisor, a tracer, a user's
+own), the plan is cut into items in data-flow order: runs of components that compile
+(deployer/core/compiled.py), each a ``Segment``, and the Python entries between them,
+run as ``Engine._run_plan`` runs them. A chunk of ticks packs every segment once, runs
+the items tick by tick, and unpacks them at its end. What crosses a boundary crosses it
+every tick, as the interpreted mode has it:
+
+- a channel from a Python writer into a segment is handed to the kernel before its call
+  when it holds new data (and an event port's trigger with it);
+- an output of a segment that a Python component reads, or that a recorder or topic taps
+  (``port.sinks``), is written with ``OutputPort.write`` after the call, when the step
+  wrote it.
+
+A Python component that may read or change other components (one with peers, or whose
+class says ``reaches_peers = True``: a supervisor starts and stops them) has every segment
+unpacked before its update and packed again after. A status code, a step that fails, a
+size that changed or a component that left the Running state ends the chunk in its tick:
+the segments are unpacked (a failing kernel's arrays first restored from the snapshot
+taken before its call) and the rest of the tick runs interpreted.
+"""
+from __future__ import annotations
+
+import logging
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from .component import NEVER
+from .compiled import CompiledPlan, Plan, _fill, component_refusal, handle_status
+from .kernel_cache import CompileFailed
+from .lifecycle import State
+
+if TYPE_CHECKING:
+    from .engine import Engine
+
+log = logging.getLogger("deployer")
+
+
+class Stale(Exception):
+    """A sample or a size no longer fits the segment's layout."""
+
+
+class Segment:
+    """A run of compiled components of the plan, from its entry ``start`` on."""
+
+    def __init__(self, plan: Plan, start: int) -> None:
+        self.start = start
+        self.stop = start + len(plan)
+        self.compiled = cp = CompiledPlan(plan)
+        lay = cp.layout
+        self.components = lay.comps
+        #: readers in this segment of an event port fed from outside: their trigger is
+        #: Python's until the call
+        self.mailboxes = [(lay.index[id(ch.input.owner)], ch.input.owner) for ch, _, _ in lay.external
+                          if ch.input.event]
+        self.outside = [(i, j, port) for i, outs in enumerate(lay.outputs) for j, port in enumerate(outs)
+                        if any(id(ch.input.owner) not in lay.index for ch in port.channels)]
+        self.boundary: list[tuple[Any, Any, int, slice]] = []
+        #: readers in this segment of its boundary outputs: ``write`` triggers them on the
+        #: Python side, where the kernel already has
+        self.echoes: list[Any] = []
+        #: writers whose boundary write raised in a tap, in the last tick: their update
+        #: failed, as interpreted, once the segments are unpacked
+        self.tap_failed: list[tuple[Any, Exception]] = []
+        self._snap_floats = np.zeros_like(cp.floats)
+        self._snap_flags = np.zeros_like(cp.flags)
+        self._snap_wrote = np.zeros_like(cp.wrote)
+
+    def pack(self) -> bool:
+        """The arrays from the components; False when a size no longer fits."""
+        cp = self.compiled
+        if not cp.pack():
+            return False
+        lay = cp.layout
+        spots = {(i, j) for i, j, _ in self.outside}
+        spots |= {(i, j) for i, outs in enumerate(lay.outputs) for j, port in enumerate(outs) if port.sinks}
+        self.boundary = [(lay.comps[i], lay.outputs[i][j], lay.outs[i] + j, lay.held[i][j])
+                         for i, j in sorted(spots)]
+        self.echoes = [ch.input.owner for _, port, _, _ in self.boundary for ch in port.channels
+                       if ch.input.event and id(ch.input.owner) in lay.index]
+        return True
+
+    def unpack(self) -> None:
+        self.compiled.unpack()
+
+    def tick(self, k: int) -> tuple[int, int]:
+        """One tick of the kernel: (the component that returned a status or -1, the code).
+        Raises Stale when a sample from outside has another size than the layout's."""
+        cp = self.compiled
+        new, O = cp.new, cp.O
+        for ch, c, span in cp.layout.external:
+            if ch.new:
+                value = ch.value
+                if np.size(value) != span.stop - span.start:
+                    raise Stale(f"{ch.input.full_name}: a sample of {np.size(value)} values")
+                _fill(O[span], value)
+                new[c] = True
+                ch.new = False
+        trig = cp.trig
+        for i, comp in self.mailboxes:
+            if comp._triggered:
+                trig[i] = True
+                comp._triggered = False
+        np.copyto(self._snap_floats, cp.floats)
+        np.copyto(self._snap_flags, cp.flags)
+        np.copyto(self._snap_wrote, cp.wrote)
+        _, stopped, code = cp.call(k, 1)
+        wrote = cp.wrote
+        for comp, port, w, span in self.boundary:
+            if wrote[w]:
+                wrote[w] = False
+                try:
+                    port.write(comp.output_sample(port, O[span]))
+                except Exception as exc:  # noqa: BLE001 - a tap (recorder, topic) failed
+                    self.tap_failed.append((comp, exc))
+        for comp in self.echoes:
+            comp._triggered = False
+        return int(stopped), int(code)
+
+    def restore(self) -> None:
+        """The arrays as before the last call (it raised)."""
+        cp = self.compiled
+        np.copyto(cp.floats, self._snap_floats)
+        np.copyto(cp.flags, self._snap_flags)
+        np.copyto(cp.wrote, self._snap_wrote)
+
+
+def reaches(comp: Any) -> bool:
+    """Whether the update of ``comp`` may touch other components (TaskContext.reaches_peers)."""
+    declared = type(comp).reaches_peers
+    return bool(comp.peers) if declared is None else declared
+
+
+def _live(comp: Any) -> bool:
+    return comp.state is State.Running and comp._wake_tick == NEVER
+
+
+class Split:
+    """The plan cut into segments and Python entries (see the module's docstring). Its
+    segments are kept from chunk to chunk while their components stay as they were."""
+
+    def __init__(self, engine: "Engine", plan: Plan) -> None:
+        self.engine = engine
+        self.plan = plan
+        self.static = [component_refusal(c, slaves) for c, _, slaves, _ in plan]
+        self.failed: set[int] = set()          # entries whose segment did not compile or failed
+        self._segments: dict[tuple[int, int], Segment] = {}
+        self._packed = False
+
+    def compilable(self) -> bool:
+        """Whether any entry may run compiled at all."""
+        return any(not why for why in self.static)
+
+    def _items(self) -> list[Any]:
+        """In plan order, for the components' states now: segments, runs of Python
+        entries as (start, stop), and the entry of each Python component that reaches
+        others, alone."""
+        items: list[Any] = []
+        kind, first = None, 0
+        for idx in range(len(self.plan) + 1):
+            comp = self.plan[idx][0] if idx < len(self.plan) else None
+            if comp is None:
+                now = "end"
+            elif not self.static[idx] and idx not in self.failed and _live(comp):
+                now = "kernel"
+            else:
+                now = "reaching" if reaches(comp) else "python"
+            if now == kind and now != "reaching":
+                continue
+            if kind == "kernel":
+                items.append(self._segment(first, idx))
+            elif kind == "python":
+                items.append((first, idx))
+            elif kind == "reaching":
+                items.append(first)
+            kind, first = now, idx
+        return items
+
+    def _segment(self, a: int, b: int) -> Segment:
+        seg = self._segments.get((a, b))
+        if seg is None:
+            try:
+                seg = self._segments[(a, b)] = Segment(self.plan[a:b], a)
+            except Exception:
+                self.failed.update(range(a, b))
+                raise
+        return seg
+
+    def run(self, k0: int, ticks: int) -> int:
+        """Up to ``ticks`` ticks from tick ``k0``; the number run (0: none, the tick runs
+        interpreted). Ends early at a status code, a failure, a change of the schedule,
+        a finish request, or a statement asked for during the chunk."""
+        e = self.engine
+        try:
+            items = self._items()
+        except CompileFailed as exc:        # those components go on interpreted (self.failed)
+            if not exc.again:
+                log.warning("%s; those components run interpreted", str(exc).strip().splitlines()[0])
+            return 0
+        segments = [it for it in items if isinstance(it, Segment)]
+        if not segments or not self._pack(segments):
+            return 0
+        clock, plan = e.clock, self.plan
+        scheduled = e._scheduled[0] if e._scheduled else None
+        done = 0
+        try:
+            while done < ticks:
+                k = k0 + done
+                rest = self._tick(k, items, segments)
+                if rest is not None:          # the chunk ended inside this tick
+                    e._run_plan(k, rest)
+                    clock.tick += 1
+                    return done + 1
+                clock.tick += 1
+                done += 1
+                if e.finish_reason or e._plan is not plan or e._calls or \
+                        (e._scheduled[0] if e._scheduled else None) is not scheduled:
+                    break
+        finally:
+            if self._packed:
+                self._unpack(segments)
+        return done
+
+    def _tick(self, k: int, items: list[Any], segments: list[Segment]) -> int | None:
+        """One tick of the items; None, or the plan entry from which the rest of the tick
+        runs interpreted (every segment unpacked)."""
+        e = self.engine
+        for item in items:
+            if type(item) is tuple:
+                e._run_plan(k, item[0], item[1])
+                continue
+            if type(item) is int:
+                comp, stride, _, _ = self.plan[item]
+                if comp._triggered or (stride and k % stride == 0) or k >= comp._wake_tick:
+                    self._unpack(segments)
+                    e._run_plan(k, item, item + 1)
+                    if not all(_live(c) for seg in segments for c in seg.components) or \
+                            not self._pack(segments):
+                        return item + 1
+                continue
+            try:
+                stopped, code = item.tick(k)
+            except Stale:
+                self._unpack(segments)
+                return item.start
+            except Exception as exc:  # noqa: BLE001 - as before the call, then interpreted
+                item.restore()
+                self._unpack(segments)
+                self.failed.update(range(item.start, item.stop))
+                first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
+                log.warning("the compiled components %s failed (%s: %s); they go on interpreted",
+                            ", ".join(c.name for c in item.components), type(exc).__name__, first)
+                return item.start
+            if stopped >= 0:
+                self._unpack(segments)
+                self._tap_failures(item)
+                handle_status(item.components[stopped], code)
+                return item.start + stopped + 1
+            if item.tap_failed:
+                self._unpack(segments)
+                self._tap_failures(item)
+                return item.stop
+        return None
+
+    @staticmethod
+    def _tap_failures(seg: Segment) -> None:
+        for comp, exc in seg.tap_failed:
+            comp._update_failed(exc)
+        seg.tap_failed.clear()
+
+    def _pack(self, segments: list[Segment]) -> bool:
+        """Pack every segment; False (all left unpacked) when one no longer fits its
+        layout, which is then made again at the next chunk."""
+        for n, seg in enumerate(segments):
+            if not seg.pack():
+                for other in segments[:n]:
+                    other.unpack()
+                del self._segments[(seg.start, seg.stop)]
+                self._packed = False
+                return False
+        self._packed = True
+        return True
+
+    def _unpack(self, segments: list[Segment]) -> None:
+        for seg in segments:
+            seg.unpack()
+        self._packed = False
