@@ -184,11 +184,40 @@ def _conditioning(states: States) -> list[dict[str, Any]]:
 
 
 def diagnose_axis(data: AxisData, nominal: EffortModel, validation: AxisData | None = None,
-                  keep_keys: frozenset[str] = frozenset()) -> tuple[dict[str, Any], Selection, States]:
-    """Diagnose one axis log against a nominal model; return the report, selection and states."""
+                  keep_keys: frozenset[str] = frozenset(), hold: float = 0.0,
+                  ) -> tuple[dict[str, Any], Selection, States]:
+    """Diagnose one axis log against a nominal model; return the report, selection and states.
+
+    ``hold`` [s]: how much the logged effort leads the logged motion before any delay of
+    the model's: half a sample for a command held until the next one (data.hold_of). The
+    models are compared with it added to their delay, and the report gives delays net of
+    it, so the extended model is in the nominal model's own terms (the selection's
+    models, as compared, include it)."""
     states = prepare_states(data, nominal)
     validate_states = prepare_states(validation, nominal) if validation is not None else None
-    return diagnose_states(states, nominal, validate_states, keep_keys, data.name)
+    compared = replace(nominal, delay=nominal.delay + hold) if hold else nominal
+    report, selection, states = diagnose_states(states, compared, validate_states, keep_keys, data.name)
+    report["data"]["hold_s"] = hold
+    if hold:
+        _net_of_hold(report, selection, hold, keep_keys)
+    return report, selection, states
+
+
+def _net_of_hold(report: dict[str, Any], selection: Selection, hold: float,
+                 keep_keys: frozenset[str]) -> None:
+    """The report's delays without the hold the models were compared with."""
+    for finding in report["findings"]:
+        if finding["cause"] != "time_delay":
+            continue
+        net = finding["parameters"]["delay"] - hold
+        finding["parameters"]["delay"] = net
+        if "ci95" in finding:
+            finding["ci95"]["delay"] = [v - hold for v in finding["ci95"]["delay"]]
+        finding["evidence"]["signature"] = (
+            f"the model fits best shifted by {net * 1e3:+.3f} ms beyond the held effort's "
+            f"{hold * 1e3:.3g} ms: {BY_NAME['time_delay'].summary}")
+    extended = selection.extended
+    report["extended_model"] = replace(extended, delay=extended.delay - hold).to_mapping(keep=keep_keys)
 
 
 def diagnose_states(states: States, nominal: EffortModel, validate_states: States | None = None,

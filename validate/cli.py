@@ -43,6 +43,11 @@ def _add_axis(parser: argparse.ArgumentParser) -> None:
                         help="validate on this log (default: held-out blocks of DATA)")
     parser.add_argument("--columns", metavar="t=NAME,q=NAME,...",
                         help="map logical names t, q, qd, u, r to CSV header names")
+    parser.add_argument("--effort", choices=("command", "measured"), default="command",
+                        help="the effort column is a command held until the next sample "
+                             "(default: it acts half a sample after it is logged, which the model "
+                             "is not asked to have as a delay), or a measurement sampled with the "
+                             "motion")
     parser.add_argument("--json", metavar="REPORT.json", help="also write the report as JSON")
     parser.add_argument("--plot", metavar="REPORT.png",
                         help="plot effort and residuals (needs matplotlib)")
@@ -51,7 +56,7 @@ def _add_axis(parser: argparse.ArgumentParser) -> None:
 def _run_axis(args: argparse.Namespace) -> int:
     # Imported here so that `diagnose --help` stays fast and scipy-free.
     from validate.axis import diagnose_axis
-    from validate.data import parse_columns, read_axis_csv
+    from validate.data import hold_of, parse_columns, read_axis_csv
     from validate.model import load_model
     from validate.report import format_report
 
@@ -60,7 +65,7 @@ def _run_axis(args: argparse.Namespace) -> int:
     keep = _top_level_keys(args.model)
     data = read_axis_csv(args.data, columns)
     other = read_axis_csv(args.validate, columns) if args.validate else None
-    report, selection, states = diagnose_axis(data, model, other, keep)
+    report, selection, states = diagnose_axis(data, model, other, keep, hold_of(data, args.effort))
     sys.stdout.write(format_report(report))
     if args.json:
         write_json(args.json, report, indent=2)

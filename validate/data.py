@@ -35,6 +35,26 @@ class AxisData:
     name: str = "data"
 
 
+#: What the effort column is: how much it leads the logged motion (see hold_of).
+EFFORT_KINDS = {
+    "command": "a command, held until the next sample (a zero-order hold): it acts, on "
+               "average, half a sample after it is logged",
+    "measured": "a measurement sampled with the motion (a current or force sensor)",
+}
+
+
+def hold_of(data: AxisData, effort: str) -> float:
+    """[s] How much the logged effort leads the logged motion: half the median sample
+    period for a held ``command``, 0 for a ``measured`` effort."""
+    if effort not in EFFORT_KINDS:
+        raise InputError(f"--effort: {effort!r} is not one of {', '.join(EFFORT_KINDS)}")
+    if effort == "measured":
+        return 0.0
+    steps = np.diff(data.t)
+    steps = steps[steps > 0]
+    return 0.5 * float(np.median(steps)) if steps.size else 0.0
+
+
 def parse_columns(spec: str | None) -> dict[str, str]:
     """Parse ``t=time,q=pos,u=force`` into {logical name: CSV header name}."""
     mapping = {name: name for name in LOGICAL_NAMES}

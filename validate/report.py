@@ -73,9 +73,12 @@ def _conditioning_text(data: dict[str, Any]) -> str:
             continue
         parts.append(f"{c['rate_hz']:.4g} Hz low-passed at {c['cutoff_hz']:.3g} Hz (position and "
                      f"effort alike), every {c['decimation']}th sample kept")
+    hold = data.get("hold_s") or 0.0
+    held = (f"; the effort is a held command: compared {hold * 1e3:.3g} ms (half a sample) after "
+            "it is logged (--effort measured: a sampled measurement)") if hold else ""
     if not parts:
-        return f"states by Savitzky-Golay windows {data.get('savgol_windows')}"
-    return "; ".join(sorted(set(parts)))
+        return f"states by Savitzky-Golay windows {data.get('savgol_windows')}{held}"
+    return "; ".join(sorted(set(parts))) + held
 
 
 def format_report(report: dict[str, Any]) -> str:

@@ -32,7 +32,10 @@ def files(tmp_path_factory):
     write_axis_csv(root / "data.csv", {"time": data.t, "pos": data.q, "force": data.u})
     again = simulate(case.truth, *case.setup, seed=99).data       # the same axis, other noise
     write_axis_csv(root / "other.csv", {"time": again.t, "pos": again.q, "force": again.u})
-    nominal = case.nominal.to_mapping(keep=frozenset({"coulomb"}))
+    # the command line takes the effort for a held command (--effort command) and adds its
+    # half sample itself: the family's nominal model has it in its delay
+    user = replace(case.nominal, delay=case.nominal.delay - 0.5 / case.meta["rate"])
+    nominal = user.to_mapping(keep=frozenset({"coulomb"}))
     (root / "model.yaml").write_text(yaml.safe_dump(nominal))
     return root, case
 
