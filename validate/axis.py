@@ -61,7 +61,7 @@ def _check_position(model: EffortModel, states: States, name: str) -> None:
 
 def prepare_states(data: AxisData, model: EffortModel) -> States:
     """Condition the log and check that it can be diagnosed with ``model``."""
-    states = estimate_states(data)
+    states = estimate_states(data, inertia=model.inertia, viscous=model.viscous)
     _check_position(model, states, data.name)
     check_excitation(states, data.name)
     return states

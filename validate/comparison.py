@@ -72,7 +72,7 @@ def band(cond: Conditioning, residual: np.ndarray, usable: np.ndarray, res: floa
     The gaps between the usable stretches leak the counts' power from above the band into
     its lower bins, and the ends of the stretches keep some: the level is read through the
     band found (until it settles), on the samples at least INNER periods from an end."""
-    if not cond.filtered or res <= 0.0 or inertia == 0.0 or not usable.any():
+    if not cond.filtered or cond.ripple or res <= 0.0 or inertia == 0.0 or not usable.any():
         return None
     fs = cond.rate / cond.step
     weight = usable.astype(float)

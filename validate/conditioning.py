@@ -60,6 +60,9 @@ class Conditioning:
     #: noise of variance sigma^2 after the filter and decimation (1 and 6 without a filter)
     d2_gain: float = 6.0
     variance_gain: float = 1.0
+    #: the band was widened for a ripple at speed: no comparison band below it
+    #: (comparison.py), which would filter the ripple away with the counts' noise
+    ripple: bool = False
 
     @property
     def filtered(self) -> bool:

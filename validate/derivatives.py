@@ -243,13 +243,16 @@ def cutoff_of(data: AxisData) -> float:
     return best
 
 
-def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
-    """The band of one segment: the motion's (position or velocity), widened to the effort's
-    own where that reaches further and what lies beyond the motion's band repeats over
-    position (a ripple at speed, which the loop keeps out of the position). A loop's
-    reaction to encoder counts also reaches further, but is not periodic in position, and
-    letting it in would let in the counts' acceleration noise too. Returns the cut-off and
-    the top of the motion's own band."""
+def _segment_band(data: AxisData, seg: slice, dt: float, inertia: float = 0.0,
+                  viscous: float = 0.0) -> tuple[float, float, bool]:
+    """The band of one segment: the motion's (position or velocity), widened where what
+    lies beyond the motion's band repeats over position (a ripple at speed), to the
+    effort's own band and to the ripple's at the top speed. A loop's reaction to encoder
+    counts also reaches further, but is not periodic in position, and letting it in would
+    let in the counts' acceleration noise too. Above the loop's bandwidth a ripple moves
+    the axis more than the command: what repeats is looked for in the effort less what
+    the nominal ``inertia`` and ``viscous`` make of the band's motion. Returns the cut-off,
+    the top of the motion's own band, and whether a ripple widened it."""
     if data.qd is None:
         x = data.q[seg]
         motion = choose_cutoff(x, dt, encoder_resolution(x), 1)
@@ -258,14 +261,36 @@ def _segment_band(data: AxisData, seg: slice, dt: float) -> tuple[float, float]:
     top = motion / BAND_MARGIN
     motion = max(motion, _reversal_band(data, seg, dt, motion))
     if data.q is None:
-        return motion, top
+        return motion, top, False
     effort = choose_cutoff(data.u[seg], dt, 0.0, 0)
-    if effort <= RIPPLE_BAND_FACTOR * motion or effort >= 0.4 / dt:
-        return motion, top
     fs = 1.0 / dt
-    band = signal.butter(4, [motion, effort], btype="bandpass", fs=fs, output="sos")
-    beyond = signal.sosfiltfilt(band, data.u[seg])
-    return (effort if periodic_share(data.q[seg], beyond) > PERIODIC_SHARE else motion), top
+    # the effort's band, or else octaves above the motion's: a point-to-point move sweeps
+    # a ripple's frequency over the band its speeds make, and a loop's reaction to the
+    # counts may then hide it in the effort's spectrum
+    tops = [effort] if RIPPLE_BAND_FACTOR * motion < effort < 0.4 * fs else \
+        [motion * 2.0 ** k for k in range(1, 8) if motion * 2.0 ** k <= 0.4 * fs]
+    q = data.q[seg]
+    for hi in tops:
+        band = signal.butter(4, [motion, hi], btype="bandpass", fs=fs, output="sos")
+        beyond = signal.sosfiltfilt(band, data.u[seg])
+        if inertia or viscous:
+            qd = np.gradient(signal.sosfiltfilt(band, q), dt)
+            beyond = beyond - inertia * np.gradient(qd, dt) - viscous * qd
+        share, period = periodic_fit(q, beyond)
+        if share > PERIODIC_SHARE and period > 0.0:
+            reach = max(hi if hi == effort else motion, _ripple_top(data, seg, dt, motion, period))
+            return reach, top, True
+    return motion, top, False
+
+
+def _ripple_top(data: AxisData, seg: slice, dt: float, motion: float, period: float) -> float:
+    """RIPPLE_BAND_FACTOR times the frequency of a ripple of ``period`` at the top speed
+    (within 0.4 of the rate): its whole band."""
+    fs = 1.0 / dt
+    smooth = signal.sosfiltfilt(signal.bessel(2, motion, fs=fs, output="sos", norm="mag"),
+                                np.gradient(data.q[seg], dt))
+    speed = float(np.quantile(np.abs(smooth), 0.99))
+    return float(min(0.4 * fs, RIPPLE_BAND_FACTOR * speed / period))
 
 
 def _reversal_band(data: AxisData, seg: slice, dt: float, band: float) -> float:
@@ -293,26 +318,35 @@ def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
     """The largest share of ``x``'s power that one sinusoid over position explains, at the
     periods the spatial spectrum suggests (ripple.period_brackets): near 0 for a signal that
     does not repeat over position."""
+    return periodic_fit(q, x)[0]
+
+
+def periodic_fit(q: np.ndarray, x: np.ndarray) -> tuple[float, float]:
+    """periodic_share and the period [unit of q] that gives it (0 when none is tried)."""
     from validate.ripple import period_brackets
     total = float(x @ x)
-    best = 0.0
+    best, best_period = 0.0, 0.0
     for lo, hi in period_brackets(q, x, peaks=3):
         for period in np.linspace(lo, hi, 15):
             angle = 2.0 * np.pi * q / period
             basis = np.column_stack([np.sin(angle), np.cos(angle)])
             coef = np.linalg.lstsq(basis, x, rcond=None)[0]
             rest = x - basis @ coef
-            best = max(best, 1.0 - float(rest @ rest) / total if total > 0 else 0.0)
-    return best
+            share = 1.0 - float(rest @ rest) / total if total > 0 else 0.0
+            if share > best:
+                best, best_period = share, float(period)
+    return best, best_period
 
 
-def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
+def estimate_states(data: AxisData, cutoff: float | None = None, inertia: float = 0.0,
+                    viscous: float = 0.0) -> States:
     """Condition each segment of the log and mark the samples usable for fitting.
 
     ``cutoff`` [Hz] fixes the band of every segment (logs whose axes must share one time
     base, as the torso's two drives); by default each segment's own is chosen
     (conditioning.choose_cutoff), raised so that the reversals take at most
-    REVERSAL_BUDGET of the log."""
+    REVERSAL_BUDGET of the log, and for a ripple at speed (the nominal ``inertia`` and
+    ``viscous`` help see it: _segment_band)."""
     pieces: dict[str, list[np.ndarray]] = {k: [] for k in ("t", "u", "q", "qd", "qdd", "qd_nl", "eps",
                                                            "valid")}
     segments, raw_segments, windows, conds = [], [], [], []
@@ -327,8 +361,9 @@ def estimate_states(data: AxisData, cutoff: float | None = None) -> States:
         if length < MIN_SEGMENT:
             continue
         dt = float(np.median(np.diff(data.t[seg])))
-        band, top = (cutoff, None) if cutoff is not None else _segment_band(data, seg, dt)
-        cond = plan(1.0 / dt, band, length, top, velocity=data.qd is not None)
+        band, top, ripple = (cutoff, None, False) if cutoff is not None else \
+            _segment_band(data, seg, dt, inertia, viscous)
+        cond = replace(plan(1.0 / dt, band, length, top, velocity=data.qd is not None), ripple=ripple)
         if cond.filtered and data.qd is None:
             cond = replace(cond, quantum=encoder_resolution(data.q[seg]))
         plans.append((seg, dt, cond))
