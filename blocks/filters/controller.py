@@ -8,12 +8,12 @@ from typing import Any
 
 import numpy as np
 
-from deployer.core import (Input, InputPort, NewData, NoData, Output, Property, TaskContext,
-                           component)
+from deployer.core import Input, InputPort, Output, Property, component
+from deployer.core.kernel import Kernel, KernelComponent
 from deployer.core.samples import conform, report_nonfinite
 
 from . import checks
-from .discretise import Prototype, Tdf2Bank, lead_lag, low_pass_2, skewed_notch, tustin, weak_integrator
+from .discretise import Prototype, lead_lag, low_pass_2, skewed_notch, tustin, weak_integrator
 
 log = logging.getLogger("deployer")
 
@@ -95,16 +95,15 @@ def _stage_parameter(stage: str, kind: str, doc: str) -> Property:
 
 
 class _Stage:
-    """One filter of the chain: coefficients and, as floats, the state of every element."""
-    __slots__ = ("name", "b", "a", "bank")
+    """One filter of the chain: its coefficients, a row per element."""
+    __slots__ = ("name", "b", "a")
 
     def __init__(self, name: str, b: np.ndarray, a: np.ndarray) -> None:
         self.name, self.b, self.a = name, b, a
-        self.bank = Tdf2Bank(b, a)
 
 
 @component("FILTERS::Controller")
-class Controller(TaskContext):
+class Controller(KernelComponent):
     """Feedback controller per element: e = ref - pos, u = filters(gain * e) + feedforward.
 
     The filters run as gain, weak integrator, lead-lag, notch, low-pass, whichever of
@@ -126,6 +125,7 @@ class Controller(TaskContext):
     measurement or reference) shows NaN in ``jointErrors`` and, while enabled, writes a
     NaN effort on ``out`` (an invalid value: the safety downstream trips) while its
     filters keep their state; a NaN feedforward makes that element's effort NaN.
+    The maths is a compiled step (docs/writing-components.md, "A compiled step").
     """
 
     vector_size = Property("int", 1, "number of controlled elements", unit="-", min=1, structural=True)
@@ -167,6 +167,9 @@ class Controller(TaskContext):
         self.stages: list[_Stage] = []
         self.ref_ports: list[InputPort] = []
         self.ffw_ports: list[InputPort] = []
+        self.z = np.zeros(0)        # the filters' state: stage by stage, element by element
+        self.layout: list[float] = [1.0, 0.0, 0.0, 0.0]
+        self.coefficients = np.zeros(0)
 
     # -- configuration -----------------------------------------------------------------
     def configure_hook(self) -> bool:
@@ -181,6 +184,10 @@ class Controller(TaskContext):
         self.stages = [self._design(name, ts) for name in STAGES if name in seen]
         self.n = n
         self._make_ports(list(self.refinport_sizes), self.number_of_ffwports)
+        self.layout = [float(n), float(len(self.ref_ports)), float(len(self.ffw_ports)),
+                       float(len(self.stages))]
+        parts = [np.concatenate([[st.b.shape[1] - 1.0], st.b.ravel(), st.a.ravel()]) for st in self.stages]
+        self.coefficients = np.concatenate(parts) if parts else np.zeros(0)
         return True
 
     def _design(self, name: str, ts: float) -> _Stage:
@@ -231,45 +238,80 @@ class Controller(TaskContext):
 
     def reset(self) -> None:
         """Zero the state of every filter."""
-        for s in self.stages:
-            s.bank.reset()
+        self.z = np.zeros(sum(self.n * (st.b.shape[1] - 1) for st in self.stages))
 
-    def update_hook(self) -> None:
-        status, sample = self.pos_in.read()
-        if status != NewData:
-            return
-        n = self.n
-        # Python floats from here on: numpy costs about a microsecond a call on these
-        # short vectors; the same element-wise operations in the same order give its bits
-        pos = conform(self, "pos_in", sample, n).tolist()
-        ref: list[float] = []
-        for p in self.ref_ports:
-            status, r = p.read()
-            ref += [0.0] * p.size if status == NoData else conform(self, p.name, r, p.size).tolist()
-        err = [r - x for r, x in zip(ref, pos)]
-        self.references.write(np.array(ref))
-        self.jointErrors.write(np.array(err))
-        active = None
-        if not all(map(math.isfinite, err)):
-            self._report_bad(pos, ref)
-            active = [math.isfinite(e) for e in err]
-        status, enabled = self.enable.read()
-        if status == NoData or not enabled:
-            self.out.write(np.zeros(n))
-            return
-        # an element with a bad error outputs NaN and its filters hold their state
-        u = [g * e for g, e in zip(self.gains.tolist(), err)]
-        for s in self.stages:
-            u = s.bank.step(u, active)
-        for p in self.ffw_ports:
-            status, f = p.read()
-            if status == NoData:
+    # the step's parameters: n, the numbers of reference and feedforward inputs and of
+    # stages, the gains, then per stage its order, b and a (a row per element)
+    kernel = Kernel(params=("layout", "gains", "coefficients"), state=("z",))
+
+
+    @staticmethod
+    def step_kernel(p, x, flow, ports):  # type: ignore[no-untyped-def]
+        """Ports: pos_in, enable, ref_in1.., ffw_in1.., then out, jointErrors, references.
+        The operations of the interpreted chain in its order (gain, then each stage's
+        transposed direct form II, then the feedforward), so its bits. Status: bit 0 a
+        non-finite error, bit 1 + j a non-finite feedforward j."""
+        n, nref, nffw, nstages = int(p[0]), int(p[1]), int(p[2]), int(p[3])
+        n_in = 2 + nref + nffw
+        if flow[0] != 2:            # only a new measurement runs the loop
+            for j in range(3):
+                flow[n_in + j] = 0
+            return 0
+        pos, out, err, refs = ports[0], ports[n_in], ports[n_in + 1], ports[n_in + 2]
+        k = 0
+        for r in range(nref):        # a reference that never wrote reads as zeros
+            ref = ports[2 + r]
+            for e in range(ref.size):
+                refs[k] = ref[e]
+                k += 1
+        code = 0
+        for i in range(n):
+            err[i] = refs[i] - pos[i]
+            if not math.isfinite(err[i]):
+                code |= 1
+        if flow[1] == 0 or ports[1][0] == 0.0:      # disabled (or never enabled): zeros
+            return code
+        for i in range(n):
+            out[i] = p[4 + i] * err[i]
+        at, z0 = 4 + n, 0
+        for _ in range(nstages):
+            m = int(p[at])
+            w = m + 1
+            for i in range(n):
+                if not math.isfinite(err[i]):
+                    continue                       # its filters hold their state
+                b, a, z = at + 1 + i * w, at + 1 + (n + i) * w, z0 + i * m
+                xi = out[i]
+                yi = p[b] * xi + (x[z] if m else 0.0)
+                for j in range(m - 1):
+                    x[z + j] = p[b + j + 1] * xi - p[a + j + 1] * yi + x[z + j + 1]
+                if m:
+                    x[z + m - 1] = p[b + m] * xi - p[a + m] * yi
+                out[i] = yi
+            at += 1 + 2 * n * w
+            z0 += n * m
+        for i in range(n):
+            if not math.isfinite(err[i]):
+                out[i] = math.nan
+        for f in range(nffw):
+            if flow[2 + nref + f] == 0:
                 continue
-            fs = conform(self, p.name, f, n).tolist()
-            if not all(map(math.isfinite, fs)):
-                report_nonfinite(self, p.name, fs, "that element's effort is NaN")
-            u = [ui + fi for ui, fi in zip(u, fs)]
-        self.out.write(np.array(u))
+            ff = ports[2 + nref + f]
+            for i in range(n):
+                if not math.isfinite(ff[i]):
+                    code |= 2 << f
+                out[i] = out[i] + ff[i]
+        return code
+
+    def on_status(self, code: int) -> None:
+        def values(port: InputPort, size: int) -> list[float]:
+            return [0.0] * size if port.last is None else conform(self, port.name, port.last, size).tolist()
+        if code & 1:
+            self._report_bad(values(self.pos_in, self.n),
+                             [v for p in self.ref_ports for v in values(p, p.size)])
+        for j, port in enumerate(self.ffw_ports):
+            if code >> (j + 1) & 1:
+                report_nonfinite(self, port.name, values(port, self.n), "that element's effort is NaN")
 
     def _report_bad(self, pos: list[float], ref: list[float]) -> None:
         """Name the input behind a non-finite error (once per start and port)."""

@@ -5,14 +5,15 @@ import math
 
 import numpy as np
 
-from deployer.core import Input, NewData, Output, Property, TaskContext
+from deployer.core import Input, Output, Property
+from deployer.core.kernel import Kernel, KernelComponent
 from deployer.core.samples import conform, report_nonfinite
 
 from . import checks
-from .discretise import Discrete, Prototype, Tdf2Bank, tustin
+from .discretise import Discrete, Prototype, tustin
 
 
-class LtiFilter(TaskContext):
+class LtiFilter(KernelComponent):
     """A bank of ``vector_size`` discrete filters, designed from a continuous prototype.
 
     Subclasses declare their design properties (``checks.frequencies``, ``checks.dampings``:
@@ -26,6 +27,7 @@ class LtiFilter(TaskContext):
     NaN and its filter keeps its state (reported once), so a safety downstream (SERGIO
     filters the joint errors before the Safety) sees the fault and the filter recovers
     with the next good sample; an unreadable sample writes NaN on every element.
+    The maths is a compiled step (docs/writing-components.md, "A compiled step").
     """
 
     vector_size = Property("int", 1, "number of elements, one filter each", unit="-", min=1,
@@ -41,8 +43,8 @@ class LtiFilter(TaskContext):
         super().__init__(name)
         self.b = np.ones((1, 1))
         self.a = np.ones((1, 1))
-        # coefficients and state as floats: every sample steps them (tdf2_step's bits)
-        self.bank = Tdf2Bank(self.b, self.a)
+        self.coefficients = np.array([0.0, 1.0, 1.0])
+        self._z = np.zeros(0)
 
     def prototype(self, n: int, ts: float) -> tuple[Prototype, dict[str, np.ndarray]]:
         """The continuous filters and the properties behind their prewarp."""
@@ -58,24 +60,60 @@ class LtiFilter(TaskContext):
     def configure_hook(self) -> bool:
         disc = self.design(self.vector_size, self.sampling_time)
         self.b, self.a = disc.b, disc.a
-        self.bank = Tdf2Bank(self.b, self.a)
+        order = self.b.shape[1] - 1
+        self.coefficients = np.concatenate([[float(order)], self.b.ravel(), self.a.ravel()])
         return True
 
     def start_hook(self) -> bool:
         self.reset()
         return True
 
-    def update_hook(self) -> None:
-        status, sample = self.in_.read()
-        if status != NewData:
-            return
-        xs = conform(self, "in", sample, len(self.bank)).tolist()
-        if all(map(math.isfinite, xs)):
-            self.out.write(np.array(self.bank.step(xs)))
-            return
+    # the order, then b and a row by row; the state: each element's m delays in turn
+    kernel = Kernel(params=("coefficients",), state=("z",))
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+        """One sample of every element's transposed-direct-form-II filter: the operations
+        of discretise.tdf2_step in its order (``b1 x - a1 y + z1``), so its bits. An
+        element that is not finite writes NaN and keeps its state (status 1)."""
+        if flow[0] != 2:
+            flow[1] = 0
+            return 0
+        n, m = out.size, int(p[0])
+        w = m + 1
+        bad = 0
+        for i in range(n):
+            xi = u[i]
+            if not math.isfinite(xi):
+                out[i] = math.nan
+                bad = 1
+                continue
+            b, a, z = 1 + i * w, 1 + (n + i) * w, i * m
+            yi = p[b] * xi + (x[z] if m else 0.0)
+            for j in range(m - 1):      # z[j + 1] is read before it is overwritten
+                x[z + j] = p[b + j + 1] * xi - p[a + j + 1] * yi + x[z + j + 1]
+            if m:
+                x[z + m - 1] = p[b + m] * xi - p[a + m] * yi
+            out[i] = yi
+        return bad
+
+    def on_status(self, code: int) -> None:
+        xs = conform(self, "in", self.in_.last, self.vector_size).tolist()
         report_nonfinite(self, "in", xs, "that element writes NaN and its filter keeps its state")
-        self.out.write(np.array(self.bank.step(xs, [math.isfinite(v) for v in xs])))
+
+    @property
+    def z(self) -> np.ndarray:
+        """The filters' state, element by element (the step's state)."""
+        return self._z
+
+    @z.setter
+    def z(self, value: np.ndarray) -> None:
+        self._z = np.asarray(value, dtype=float)
 
     def reset(self) -> None:
         """Zero every element's state (as at start)."""
-        self.bank.reset()
+        self._z = np.zeros(self.vector_size * (self.b.shape[1] - 1))
+
+    def state(self) -> np.ndarray:
+        """The state as an array of shape (n, m), as ``discretise.tdf2_step`` keeps it."""
+        return self._z.reshape(self.vector_size, self.b.shape[1] - 1).copy()

@@ -7,7 +7,8 @@ from typing import Any
 
 import numpy as np
 
-from deployer.core import Input, NewData, Output, Property, TaskContext, component
+from deployer.core import Input, Output, Property, component
+from deployer.core.kernel import Kernel, KernelComponent
 from deployer.core.samples import conform, report_nonfinite
 from deployer.core.types import entries, shown
 
@@ -24,7 +25,7 @@ def _coefficient_count(i: int) -> Callable[[Any, np.ndarray], str | None]:
 
 
 @component("FILTERS::Polynomials")
-class Polynomials(TaskContext):
+class Polynomials(KernelComponent):
     """Evaluate out[i] = sum_k coefficients<i+1>[k] * in[i]^k (ascending powers).
 
     The properties ``coefficients1..N`` (N = vector_size, each orders[i] + 1 finite
@@ -36,7 +37,8 @@ class Polynomials(TaskContext):
     Bad data: ``in`` follows the library's rule for sizes (missing elements read as 0,
     extra ones are ignored, reported once); NaN stays NaN through the polynomial (and
     inf gives inf or NaN), reported once, so a safety downstream (the motor
-    temperature check) sees it.
+    temperature check) sees it. The maths is a compiled step (docs/writing-components.md,
+    "A compiled step").
     """
 
     vector_size = Property("int", 1, "number of elements, one polynomial each", unit="-", min=1,
@@ -74,28 +76,44 @@ class Polynomials(TaskContext):
         for i, v in enumerate(self._source):
             c[i, :len(v)] = v
         self.c = c
-        self.rows = c.tolist()  # the coefficients as floats, for update_hook
+        self.rows = c.tolist()
+        self._table = np.concatenate([[float(c.shape[1])], c.ravel()])
 
-    def update_hook(self) -> None:
-        status, sample = self.in_.read()
-        if status != NewData:
-            return
+    # the number of columns, then the coefficients row by row (zero-padded to it)
+    kernel = Kernel(params=("table",))
+
+    @property
+    def table(self) -> np.ndarray:
         for name, v in zip(self.made, self._source):
             if getattr(self, name) is not v:  # written while running (and checked): use it
                 self._build()
                 break
-        xs = conform(self, "in", sample, len(self.rows)).tolist()
-        if not all(map(math.isfinite, xs)):
-            report_nonfinite(self, "in", xs, "that element's output is not finite either")
-        # Horner on floats, over every column of c (the zero padding of a lower order
-        # included, as numpy did it on the whole array): the same operations, its bits
-        ys = []
-        for row, xi in zip(self.rows, xs):
-            y = row[-1]
-            for k in range(len(row) - 2, -1, -1):
-                y = y * xi + row[k]
-            ys.append(y)
-        self.out.write(np.array(ys))
+        return self._table
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]
+        """Horner over every column (a lower order's zero padding included, as numpy did
+        it on the whole array): the same operations, its bits. Status 1: an input that
+        is not finite."""
+        if flow[0] != 2:
+            flow[1] = 0
+            return 0
+        w = int(p[0])
+        code = 0
+        for i in range(out.size):
+            xi = u[i]
+            if not math.isfinite(xi):
+                code = 1
+            row = 1 + i * w
+            y = p[row + w - 1]
+            for k in range(w - 2, -1, -1):
+                y = y * xi + p[row + k]
+            out[i] = y
+        return code
+
+    def on_status(self, code: int) -> None:
+        xs = conform(self, "in", self.in_.last, len(self.rows)).tolist()
+        report_nonfinite(self, "in", xs, "that element's output is not finite either")
 
     def cleanup_hook(self) -> None:
         self.made = []            # the core removes the properties themselves

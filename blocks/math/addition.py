@@ -1,17 +1,15 @@
 """MATH::Addition: element-wise sum of up to ten inputs."""
 from __future__ import annotations
 
-import numpy as np
-
-from deployer.core import NewData, NoData, Property, TaskContext, component
-from deployer.core.samples import conform
+from deployer.core import Property, component
+from deployer.core.kernel import KernelComponent
 
 
 MAX_INPUTS = 10
 
 
 @component("MATH::Addition")
-class Addition(TaskContext):
+class Addition(KernelComponent):
     """Element-wise sum of ``numberofinputs`` vectors; the event input ``in1_ev`` triggers it.
 
     Ports (made at configure): event ``in1_ev``, ``in2`` .. ``inN``, ``out``. An input that
@@ -21,6 +19,7 @@ class Addition(TaskContext):
     Bad data: sizes follow the library's rule (missing elements read as 0, extra ones are
     ignored, reported once: deployer/core/samples.py); NaN, inf and unreadable samples
     (NaN) are summed like any value, so ``out`` carries them to the safeties downstream.
+    The maths is a compiled step (docs/writing-components.md, "A compiled step").
     """
 
     vectorsize = Property("int", 1, "number of elements per input", min=1, structural=True)
@@ -30,7 +29,6 @@ class Addition(TaskContext):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.inputs: list = []
-        self.held: list[np.ndarray] = []
 
     def configure_hook(self) -> bool:
         size = self.vectorsize
@@ -41,26 +39,21 @@ class Addition(TaskContext):
         self.out = self.add_output("out", "doubles", size=size, doc="element-wise sum")
         return True
 
-    def start_hook(self) -> bool:
-        self.held = [np.zeros(self.vectorsize) for _ in self.inputs]
-        return True
-
-    def update_hook(self) -> None:
-        status, first = self.inputs[0].read()
-        if status != NewData:
-            return
-        n = self.vectorsize
-        first = conform(self, "in1_ev", first, n)
-        total = None  # first + held[1] + ... in that order, a fresh array
-        for i, port in enumerate(self.inputs[1:], start=1):
-            status, x = port.read()
-            if status != NoData:
-                self.held[i] = conform(self, port.name, x, n)
-            if total is None:
-                total = first + self.held[i]  # the sum allocates: no copy of first needed
-            else:
-                total += self.held[i]
-        self.out.write(first.copy() if total is None else total)
+    @staticmethod
+    def step_kernel(p, x, flow, ports):  # type: ignore[no-untyped-def]
+        """in1_ev + in2 + ... in that order (an input that never wrote reads as zeros),
+        on each new sample of in1_ev."""
+        k = len(ports) - 1
+        if flow[0] != 2:
+            flow[k] = 0
+            return 0
+        out, first = ports[k], ports[0]
+        for e in range(out.size):
+            total = first[e]
+            for i in range(1, k):
+                total = total + ports[i][e]
+            out[e] = total
+        return 0
 
     def cleanup_hook(self) -> None:
         self.inputs = []

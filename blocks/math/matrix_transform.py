@@ -35,6 +35,7 @@ class MatrixTransform(KernelComponent):
     def __init__(self, name: str) -> None:
         super().__init__(name)
         self.matrix = np.zeros((0, 0))
+        self._entries = np.zeros(0)
         self._row_refs: tuple[np.ndarray, ...] = ()
 
     def configure_hook(self) -> bool:
@@ -55,6 +56,7 @@ class MatrixTransform(KernelComponent):
 
     def _use(self, rows: tuple[np.ndarray, ...]) -> None:
         self.matrix = np.vstack(rows)
+        self._entries = self.matrix.ravel()
         # a property write stores a new array, so identity tells whether a row changed
         self._row_refs = rows
 
@@ -64,7 +66,7 @@ class MatrixTransform(KernelComponent):
         rows = self._rows()
         if not all(map(operator.is_, rows, self._row_refs)):
             self._use(rows)  # a script wrote a row while running (the core validated it)
-        return self.matrix.ravel()
+        return self._entries
 
     @staticmethod
     def step_kernel(p, x, flow, u, out):  # type: ignore[no-untyped-def]

@@ -18,11 +18,14 @@ code: 0 for a normal tick, anything else for the component's ``on_status`` to tu
 a message, a trip or the Exception state. (Not ``step``: that is TaskContext's one
 cycle, which the engine calls.)
 
-It runs in both modes. Interpreted (``--no-jit``), this module's ``update_hook`` packs
-the ports and attributes into arrays, calls it and unpacks them. Compiled, the engine
-inlines it into one kernel for the whole graph (deployer/core/compiled.py), and packs
-and unpacks only between chunks of ticks. The shell (lifecycle, properties, operations,
-messages) stays Python.
+It runs in both modes. Compiled, the engine inlines it into one kernel for the graph,
+or for each run of compiled components between Python ones (deployer/core/compiled.py,
+segments.py), and packs and unpacks only between chunks of ticks. Elsewhere (a run
+recorded by tick or paced by the wall clock, a test harness) this module's
+``update_hook`` packs the ports and attributes into arrays and calls it, compiled on its
+own by numba; with ``--no-jit`` it calls the Python function, for a debugger. ``p`` is
+read-only: the interpreted update keeps it while the attributes it is made of do not
+change. The shell (lifecycle, properties, operations, messages) stays Python.
 """
 from __future__ import annotations
 
@@ -91,6 +94,9 @@ class KernelComponent(TaskContext):
     #: interpreted update runs every tick
     _kernel_ports: tuple[list[InputPort], list[OutputPort]] = ([], [])
     _kernel_tuple = False
+    _kernel_fn: Callable[..., int] | None = None
+    _kernel_sizes: list[int | None] = []
+    _kernel_params: tuple[list[tuple[Any, Any]], np.ndarray] | None = None
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
@@ -167,19 +173,51 @@ class KernelComponent(TaskContext):
     # -- the interpreted mode ---------------------------------------------------------------
     def _start_checked(self) -> bool | None:
         self._kernel_ports = (self.kernel_inputs(), self.kernel_outputs())
-        self._kernel_tuple = takes_tuple(step_of(type(self)))
+        fn = step_of(type(self))
+        self._kernel_tuple = takes_tuple(fn)
+        # outside a graph kernel (a recorded or paced run, a test harness) the step runs
+        # compiled on its own; --no-jit keeps it Python, for a debugger
+        wanted = self.engine.jit if self.engine is not None else _jit_wanted()
+        self._kernel_fn = (compiled_step(fn) if wanted and fn is not None else None) or self.step_kernel
+        # sizes declared by a property are fixed from configure on; the others follow the data
+        self._kernel_sizes = [p.size if p.type == "doubles" else 1
+                              for p in self._kernel_ports[0] + self._kernel_ports[1]]
+        self._kernel_params = None
         return super()._start_checked()
+
+    def _params_now(self) -> np.ndarray:
+        """pack_params, made again only when an attribute changed (every tick runs it)."""
+        names = self.kernel.params
+        values = [getattr(self, a) for a in names]
+        held = self._kernel_params
+        if held is not None and all(map(_unchanged, values, held[0])):
+            return held[1]
+        packed = flatten(values) if names else np.zeros(0)
+        self._kernel_params = ([_frozen(v) for v in values], packed)
+        return packed
+
+    def _state_now(self) -> tuple[np.ndarray, bool]:
+        """The state array, and whether it is the attribute itself (a single float array,
+        which the step then updates in place: nothing to unpack)."""
+        names = self.kernel.state
+        if len(names) == 1:
+            value = getattr(self, names[0])
+            if type(value) is np.ndarray and value.dtype == np.float64 and value.ndim == 1 \
+                    and value.flags.c_contiguous and value.flags.writeable:
+                return value, True
+        return self.pack_state(), False
 
     def update_hook(self) -> None:
         """Run ``step_kernel`` once on arrays made from the ports and attributes."""
         inputs, outputs = self._kernel_ports
+        sizes = self._kernel_sizes
         n_in = len(inputs)
         flow = np.ones(n_in + len(outputs), dtype=np.int64)    # outputs: written, unless unset
         arrays = []
         for i, port in enumerate(inputs):
             status, sample = port.read()
             flow[i] = int(status)
-            n = self.port_size(port)
+            n = sizes[i] or self.port_size(port)
             if status == NoData:
                 arr = np.zeros(n)
             elif port.type == "doubles":    # the library's size rule, and its report
@@ -187,18 +225,77 @@ class KernelComponent(TaskContext):
             else:
                 arr = np.array([float(sample)])
             arrays.append(arr)
-        outs = [np.zeros(self.port_size(p)) for p in outputs]
-        x = self.pack_state()
-        if self._kernel_tuple:
-            code = int(self.step_kernel(self.pack_params(), x, flow, (*arrays, *outs)))
-        else:
-            code = int(self.step_kernel(self.pack_params(), x, flow, *arrays, *outs))
-        self.unpack_state(x)
+        outs = [np.zeros(sizes[n_in + j] or self.port_size(p)) for j, p in enumerate(outputs)]
+        x, in_place = self._state_now()
+        args = (self._params_now(), x, flow, *(((*arrays, *outs),) if self._kernel_tuple else (*arrays, *outs)))
+        try:
+            code = int(self._kernel_fn(*args))
+        except Exception as exc:
+            if self._kernel_fn is self.step_kernel or not _refused(exc):
+                raise
+            # numba cannot type it (nothing ran): Python from now on, as interpreted
+            self._kernel_fn = self.step_kernel
+            code = int(self.step_kernel(*args))
+        if not in_place:
+            self.unpack_state(x)
         for j, (port, arr) in enumerate(zip(outputs, outs)):
             if flow[n_in + j]:
                 port.write(self.output_sample(port, arr))
         if code:
             self.on_status(code)
+
+
+def _frozen(value: Any) -> tuple[Any, Any]:
+    """``value`` and a copy of its contents, for _unchanged."""
+    if isinstance(value, np.ndarray):
+        return value, value.tobytes()
+    if isinstance(value, list):
+        return value, tuple(value)
+    return value, value
+
+
+def _unchanged(value: Any, frozen: tuple[Any, Any]) -> bool:
+    """Whether ``value`` is the object frozen, with the same contents (a list or an array
+    may have been changed in place)."""
+    if value is not frozen[0]:
+        return False
+    if isinstance(value, np.ndarray):
+        return value.tobytes() == frozen[1]
+    if isinstance(value, list):
+        return tuple(value) == frozen[1]
+    return True
+
+
+_compiled: dict[int, tuple[Callable[..., int], Any]] = {}
+
+
+def compiled_step(fn: Callable[..., int]) -> Any:
+    """``fn`` compiled on its own by numba (cached on disk where its source allows), or
+    None without numba. It is typed at its first call, which raises a numba error when it
+    cannot be (``_refused``)."""
+    entry = _compiled.get(id(fn))
+    if entry is None or entry[0] is not fn:
+        try:
+            from numba import njit
+        except ImportError:
+            return None
+        cacheable = inspect.getsourcefile(fn) is not None and not fn.__code__.co_filename.startswith("<")
+        entry = _compiled[id(fn)] = (fn, njit(cache=cacheable, boundscheck=True, nogil=True)(fn))
+    return entry[1]
+
+
+def _refused(exc: Exception) -> bool:
+    """Whether ``exc`` is numba refusing to compile a step (not the step failing)."""
+    try:
+        from numba.core.errors import NumbaError
+    except ImportError:
+        return False
+    return isinstance(exc, NumbaError)
+
+
+def _jit_wanted() -> bool:
+    from .compiled import jit_wanted    # compiled imports this module
+    return jit_wanted()
 
 
 def takes_tuple(fn: Callable[..., int] | None) -> bool:

@@ -137,12 +137,19 @@ def _same_bits(x: np.ndarray, y: np.ndarray) -> bool:
     return bool((nan == np.isnan(y)).all()) and x[~nan].tobytes() == y[~nan].tobytes()
 
 
+@pytest.mark.parametrize("compiled", [False, True])
 @pytest.mark.parametrize("order", [0, 1, 2, 3])
-def test_float_bank_has_the_bits_of_the_numpy_step(order):
-    """Tdf2Bank (what the components run) against tdf2_step's numpy path, masked and not,
-    bit for bit, inputs with signed zeros, huge values and non-finite entries included."""
+def test_the_filter_banks_step_has_the_bits_of_the_numpy_step(order, compiled):
+    """LtiFilter.step_kernel (what the filter banks run, interpreted and compiled) against
+    tdf2_step's numpy path bit for bit, an element that is not finite masked, inputs with
+    signed zeros and huge values included."""
     # Exact on any CPU: both are element-wise *, + and - (correctly rounded everywhere,
-    # never fused into an FMA by numpy or CPython); no BLAS call, no transcendental.
+    # never fused into an FMA by numpy, CPython or numba without fastmath); no BLAS call,
+    # no transcendental.
+    from blocks.filters.lti_filter import LtiFilter
+    step = LtiFilter.step_kernel
+    if compiled:
+        step = pytest.importorskip("numba").njit(step)
     rng = np.random.default_rng(10 + order)
     n, steps = 4, 300
     a = np.array([np.poly(rng.uniform(-0.9, 0.9, order)) for _ in range(n)]).reshape(n, order + 1)
@@ -152,22 +159,16 @@ def test_float_bank_has_the_bits_of_the_numpy_step(order):
     x[rng.random(x.shape) < 0.02] = 1e300
     x[rng.random(x.shape) < 0.02] = np.nan
     x[rng.random(x.shape) < 0.02] = -np.inf
-    masks = rng.random(x.shape) < 0.8
-    z = np.zeros((n, order))
-    bank = dz.Tdf2Bank(b, a)
+    p = np.concatenate([[float(order)], b.ravel(), a.ravel()])
+    state, z = np.zeros(n * order), np.zeros((n, order))
     with np.errstate(all="ignore"):
         for k in range(steps):
-            want = dz.tdf2_step(b, a, z, x[k], active=masks[k] if k % 2 else np.ones(n, bool))
-            got = np.array(bank.step(x[k].tolist(), masks[k].tolist() if k % 2 else None))
-            assert _same_bits(got, want) and _same_bits(bank.state(), z)
-    bank.reset()
-    assert not bank.state().any() and bank.state().shape == (n, order)
-
-
-def test_float_bank_fill_and_the_unmasked_float_path():
-    b, a = dz.tustin(dz.low_pass_2([50.0, 80.0], [0.7, 0.5]), TS)[:2]
-    bank = dz.Tdf2Bank(b, a)
-    z = np.zeros((2, 2))
-    for xk in np.random.default_rng(4).normal(size=(40, 2)):
-        assert np.array(bank.step(xk.tolist())).tobytes() == dz.tdf2_step(b, a, z, xk).tobytes()
-    assert bank.step([1.0, 2.0], [True, False], fill=0.0)[1] == 0.0
+            flow, out = np.array([2, 1]), np.zeros(n)
+            code = step(p, state, flow, x[k].copy(), out)
+            finite = np.isfinite(x[k])
+            want = dz.tdf2_step(b, a, z, x[k], active=finite)
+            assert _same_bits(out, want) and _same_bits(state.reshape(n, order), z)
+            assert code == (0 if finite.all() else 1) and flow[1] == 1
+    flow = np.array([1, 1])                      # old data: nothing written, nothing stepped
+    assert step(p, state, flow, x[0].copy(), np.zeros(n)) == 0 and flow[1] == 0
+    assert _same_bits(state.reshape(n, order), z)

@@ -7,6 +7,7 @@ import pytest
 from deployer.testing import Harness
 
 from blocks.math.matrix_transform import MatrixTransform
+from deployer.core.compiled import NO_JIT_ENV
 from deployer.core.errors import PropertyTypeError
 
 # SERGIO's wheel -> robot velocity transform (pseudo-inverse of the mecanum kinematics)
@@ -105,7 +106,11 @@ def test_dot_gives_the_bits_of_matmul_on_the_shapes_it_is_used_for():
                 assert m.dot(x).tobytes() == (m @ x).tobytes(), (m, x)
 
 
-def test_output_has_the_bits_of_matmul_for_every_shape_and_layout():
+@pytest.mark.parametrize("compiled", [False, True])
+def test_output_is_matmul_for_every_shape_and_layout(compiled, monkeypatch):
+    # the Python step has numpy's bits; compiled, the step is numba's matmul (BLAS's gemv
+    # for every shape, where numpy takes a dot product for a row), equal to rounding
+    monkeypatch.setenv(NO_JIT_ENV, "0" if compiled else "1")
     rng = np.random.default_rng(4)
     for nr, nc in [(1, 3), (3, 1), (1, 1), (3, 4), (2, 4)]:
         m = rng.normal(size=(nr, nc))
@@ -117,4 +122,7 @@ def test_output_has_the_bits_of_matmul_for_every_shape_and_layout():
                 x = np.where(rng.random(nc) < 0.5, -0.0, x)
             h.feed("in", x)
             h.step()
-            assert h.output("out").tobytes() == (h.comp.matrix @ x).tobytes()
+            if compiled:
+                np.testing.assert_allclose(h.output("out"), h.comp.matrix @ x, rtol=1e-14, atol=1e-15)
+            else:
+                assert h.output("out").tobytes() == (h.comp.matrix @ x).tobytes()
