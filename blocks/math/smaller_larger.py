@@ -95,8 +95,14 @@ class SmallerLarger(KernelComponent):
                                  "compares false either way, so its output reads false")
 
     def output_sample(self, port: Any, value: Any) -> Any:
-        sample = super().output_sample(port, value) if port.type == "bool" else bool(value[0] != 0.0)
-        return Bool(sample) if self.direct_to_ROS else sample
+        if port.type == "std_msgs/Bool":            # direct_to_ROS: outmsg<k>
+            return Bool(bool(value[0] != 0.0))
+        return super().output_sample(port, value)
+
+    def sample_floats(self, port: Any, sample: Any) -> Any:
+        if isinstance(sample, Bool):
+            return [1.0 if sample.data else 0.0]
+        return super().sample_floats(port, sample)
 
     def cleanup_hook(self) -> None:
         self.inputs, self.outputs = [], []

@@ -81,7 +81,8 @@ class Supervisor(TaskContext):
     cycle, and none in a cycle whose frame was lost, or once it stopped).
     """
 
-    reaches_peers = True      # it starts and stops the components it finds, peers or not
+    # it starts and stops the components it finds, peers or not, and reads their states
+    reaches_peers = "lifecycle"
 
     ebuttonorder = Property("strings", [], "emergency buttons, each one of Wireless, Wired, "
                             "Reset, Endswitch: one std_msgs/Bool input ebutton<Name> each (true = pressed)")

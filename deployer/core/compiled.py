@@ -95,8 +95,11 @@ def component_refusal(comp: TaskContext, slaves: list[Any]) -> str:
             return f"{port.full_name} has {len(port.channels)} connections"
         if any(ch.queue is not None for ch in port.channels):
             return f"{port.full_name} has a buffer connection"
+    converts = kind.output_sample is not KernelComponent.output_sample
     for port in comp.kernel_outputs():
-        if port.type not in KERNEL_TYPES:
+        # another type only where the component makes its samples from floats, and only
+        # for readers outside the kernel (theirs are not floats)
+        if port.type not in KERNEL_TYPES and not converts:
             return f"{port.full_name} carries {port.type}"
         if any(ch.queue is not None for ch in port.channels):
             return f"{port.full_name} feeds a buffer"
@@ -400,7 +403,7 @@ class CompiledPlan:
                     _fill(L[lay.last[i][m]], port.last)
             for j, port in enumerate(lay.outputs[i]):
                 if port.last is not None:
-                    _fill(O[lay.held[i][j]], port.last)
+                    _fill(O[lay.held[i][j]], comp.sample_floats(port, port.last))
         for ch, _, span in lay.external:
             if ch.value is not None:
                 _fill(O[span], ch.value)

@@ -5,6 +5,7 @@ import builtins
 import logging
 import math
 import traceback
+from collections.abc import Callable
 from typing import TYPE_CHECKING, Any, ClassVar
 
 
@@ -50,7 +51,12 @@ class TaskContext(Service):
     #: it has peers, the way an RTT component reaches others. Between compiled components
     #: the engine writes their state back before such an update and reads it again after
     #: (deployer/core/segments.py), so that it sees them as in the interpreted mode.
-    reaches_peers: ClassVar[bool | None] = None
+    #: "lifecycle": it reaches them only by their states and lifecycle operations (a
+    #: supervisor), which write the kernels' state back when called, and only then.
+    reaches_peers: ClassVar[bool | str | None] = None
+    #: While the component's state lives in a compiled segment's arrays (segments.py):
+    #: writes every segment back, before a lifecycle transition reads or changes it.
+    _surface: Callable[[], None] | None = None
 
     def __init_subclass__(cls, **kw: Any) -> None:
         super().__init_subclass__(**kw)
@@ -170,6 +176,8 @@ class TaskContext(Service):
 
     # -- lifecycle ---------------------------------------------------------------------
     def _check(self, transition: str) -> bool:
+        if self._surface is not None:       # its state lives in a kernel's arrays: back first
+            self._surface()
         if self.state in ALLOWED[transition]:
             return True
         self.last_error = f"cannot {transition} from state {self.state.name}"
@@ -314,11 +322,15 @@ class TaskContext(Service):
 
     def error(self) -> None:
         """Running -> RunTimeError: ``error_hook`` runs instead of ``update_hook``."""
+        if self._surface is not None:
+            self._surface()
         if self.state in ALLOWED["error"]:
             self.state = State.RunTimeError
 
     def recover(self) -> bool:
         """RunTimeError -> Running, Exception -> Stopped."""
+        if self._surface is not None:
+            self._surface()
         if self.state == State.RunTimeError:
             self.state = State.Running
             return True

@@ -156,6 +156,11 @@ class KernelComponent(TaskContext):
         for name, value in zip(names, unflatten(x, [getattr(self, a) for a in names])):
             setattr(self, name, value)
 
+    def sample_floats(self, port: InputPort | OutputPort, sample: Any) -> Any:
+        """The floats of one of the port's samples: what ``output_sample`` made them from
+        (override with it, for a port of a message type)."""
+        return sample
+
     def output_sample(self, port: InputPort | OutputPort, value: np.ndarray) -> Any:
         """The port's sample for the step's array: a float for a double, a bool, an int
         (truncated; 0 for a value that is not finite, which no int holds), a copy for
@@ -245,12 +250,17 @@ class KernelComponent(TaskContext):
             self.on_status(code)
 
 
+_NEVER_SAME = object()
+
+
 def _frozen(value: Any) -> tuple[Any, Any]:
-    """``value`` and a copy of its contents, for _unchanged."""
+    """``value`` and a copy of its contents, for _unchanged (a list of anything but
+    numbers is never taken as unchanged: its entries may change in place)."""
     if isinstance(value, np.ndarray):
         return value, value.tobytes()
     if isinstance(value, list):
-        return value, tuple(value)
+        flat = all(type(v) in (float, int, bool) for v in value)
+        return value, tuple(value) if flat else _NEVER_SAME
     return value, value
 
 
@@ -262,7 +272,7 @@ def _unchanged(value: Any, frozen: tuple[Any, Any]) -> bool:
     if isinstance(value, np.ndarray):
         return value.tobytes() == frozen[1]
     if isinstance(value, list):
-        return tuple(value) == frozen[1]
+        return frozen[1] is not _NEVER_SAME and tuple(value) == frozen[1]
     return True
 
 

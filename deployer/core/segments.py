@@ -29,7 +29,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .component import NEVER
-from .compiled import CompiledPlan, Plan, _fill, component_refusal, handle_status
+from .compiled import CompiledPlan, Plan, component_refusal, handle_status
 from .kernel_cache import CompileFailed
 from .lifecycle import State
 
@@ -65,15 +65,19 @@ class Segment:
         #: writers whose boundary write raised in a tap, in the last tick: their update
         #: failed, as interpreted, once the segments are unpacked
         self.tap_failed: list[tuple[Any, Exception]] = []
+        self._external = [(ch, c, int(span.start), int(span.stop)) for ch, c, span in lay.external]
         self._snap_floats = np.zeros_like(cp.floats)
         self._snap_flags = np.zeros_like(cp.flags)
         self._snap_wrote = np.zeros_like(cp.wrote)
 
-    def pack(self) -> bool:
-        """The arrays from the components; False when a size no longer fits."""
+    def pack(self, surface: Any = None) -> bool:
+        """The arrays from the components; False when a size no longer fits. ``surface``
+        writes every segment back when one of them is asked for a lifecycle transition."""
         cp = self.compiled
         if not cp.pack():
             return False
+        for comp in self.components:
+            comp._surface = surface
         lay = cp.layout
         spots = {(i, j) for i, j, _ in self.outside}
         spots |= {(i, j) for i, outs in enumerate(lay.outputs) for j, port in enumerate(outs) if port.sinks}
@@ -85,18 +89,23 @@ class Segment:
 
     def unpack(self) -> None:
         self.compiled.unpack()
+        for comp in self.components:
+            comp._surface = None
 
     def tick(self, k: int) -> tuple[int, int]:
         """One tick of the kernel: (the component that returned a status or -1, the code).
         Raises Stale when a sample from outside has another size than the layout's."""
         cp = self.compiled
         new, O = cp.new, cp.O
-        for ch, c, span in cp.layout.external:
+        for ch, c, a, b in self._external:
             if ch.new:
                 value = ch.value
-                if np.size(value) != span.stop - span.start:
-                    raise Stale(f"{ch.input.full_name}: a sample of {np.size(value)} values")
-                _fill(O[span], value)
+                kind = type(value)
+                size = value.size if kind is np.ndarray else 1 if kind in (float, int, bool) \
+                    else len(value)
+                if size != b - a:
+                    raise Stale(f"{ch.input.full_name}: a sample of {size} values")
+                O[a:b] = value
                 new[c] = True
                 ch.new = False
         trig = cp.trig
@@ -128,8 +137,9 @@ class Segment:
         np.copyto(cp.wrote, self._snap_wrote)
 
 
-def reaches(comp: Any) -> bool:
-    """Whether the update of ``comp`` may touch other components (TaskContext.reaches_peers)."""
+def reaches(comp: Any) -> bool | str:
+    """Whether the update of ``comp`` may touch other components: True, False, or
+    "lifecycle" (TaskContext.reaches_peers)."""
     declared = type(comp).reaches_peers
     return bool(comp.peers) if declared is None else declared
 
@@ -148,7 +158,9 @@ class Split:
         self.static = [component_refusal(c, slaves) for c, _, slaves, _ in plan]
         self.failed: set[int] = set()          # entries whose segment did not compile or failed
         self._segments: dict[tuple[int, int], Segment] = {}
+        self._fused: dict[tuple[int, int], Any] = {}
         self._packed = False
+        self._current: list[Segment] = []
 
     def compilable(self) -> bool:
         """Whether any entry may run compiled at all."""
@@ -167,15 +179,21 @@ class Split:
             elif not self.static[idx] and idx not in self.failed and _live(comp):
                 now = "kernel"
             else:
-                now = "reaching" if reaches(comp) else "python"
-            if now == kind and now != "reaching":
+                how = reaches(comp)
+                now = "lifecycle" if how == "lifecycle" else "reaching" if how else "python"
+            if now == kind and now in ("kernel", "python"):
                 continue
             if kind == "kernel":
                 items.append(self._segment(first, idx))
             elif kind == "python":
-                items.append((first, idx))
+                if (first, idx) not in self._fused:   # the run as the interpreted tick has it
+                    from .engine import _fuse       # the engine imports this module
+                    self._fused[(first, idx)] = _fuse(self.plan[first:idx])
+                items.append((first, idx, self._fused[(first, idx)]))
             elif kind == "reaching":
                 items.append(first)
+            elif kind == "lifecycle":
+                items.append(-1 - first)
             kind, first = now, idx
         return items
 
@@ -230,7 +248,18 @@ class Split:
         e = self.engine
         for item in items:
             if type(item) is tuple:
-                e._run_plan(k, item[0], item[1])
+                item[2](k)
+                # one of them called a compiled component's lifecycle operation, which
+                # wrote every segment back (it said nothing of reaching others)
+                if not self._packed and (not all(_live(c) for seg in segments for c in seg.components)
+                                         or not self._pack(segments)):
+                    return item[1]
+                continue
+            if type(item) is int and item < 0:     # written back only if it asks for it
+                e._run_plan(k, -1 - item, -item)
+                if not self._packed and (not all(_live(c) for seg in segments for c in seg.components)
+                                         or not self._pack(segments)):
+                    return -item
                 continue
             if type(item) is int:
                 comp, stride, _, _ = self.plan[item]
@@ -274,8 +303,9 @@ class Split:
     def _pack(self, segments: list[Segment]) -> bool:
         """Pack every segment; False (all left unpacked) when one no longer fits its
         layout, which is then made again at the next chunk."""
+        self._current = segments
         for n, seg in enumerate(segments):
-            if not seg.pack():
+            if not seg.pack(self._surface_all):
                 for other in segments[:n]:
                     other.unpack()
                 del self._segments[(seg.start, seg.stop)]
@@ -283,6 +313,11 @@ class Split:
                 return False
         self._packed = True
         return True
+
+    def _surface_all(self) -> None:
+        """Every segment written back (a lifecycle transition of one of their components)."""
+        if self._packed:
+            self._unpack(self._current)
 
     def _unpack(self, segments: list[Segment]) -> None:
         for seg in segments:

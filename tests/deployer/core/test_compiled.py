@@ -613,7 +613,7 @@ class PyBlock(TaskContext):
                 self.acc += self.g * float(np.sum(v)) + (1.0 if status == NewData else 0.0)
         self.out.write([self.acc, float(self.runs)])
         if self.peer is not None:
-            if self.runs % 7 == 0:
+            if self.runs % 7 == 0 and type(self).reaches_peers is True:
                 self.peer.g = -self.peer.g
             if self.runs % 23 == 0:
                 self.peer.stop()
@@ -625,6 +625,11 @@ class Reaching(PyBlock):
     reaches_peers = True
 
 
+class Starting(PyBlock):
+    """Reaches its peer by its lifecycle only (as the Supervisor does)."""
+    reaches_peers = "lifecycle"
+
+
 def _mixed_graph(seed, jit):
     import random
     e, comps, pieces = _random_graph(seed, jit)
@@ -634,8 +639,8 @@ def _mixed_graph(seed, jit):
         c.stop()
     pys = []
     for n in range(r.randint(1, 3)):
-        cls = Reaching if n == 0 else PyBlock
-        py = e.add(cls(f"py{n}", peer=r.choice(kernels) if n == 0 else None))
+        cls = (Reaching, Starting, PyBlock)[n]
+        py = e.add(cls(f"py{n}", peer=r.choice(kernels) if n < 2 else None))
         e.set_activity(py, Activity(r.choice([0.001, 0.002, 0.0])))
         pys.append(py)
     for py in pys:      # fed by compiled components, and feeding them (ports left open get none)
@@ -724,7 +729,7 @@ def test_a_python_component_reaches_others_when_it_has_peers_or_says_so():
     assert reaches(a)
     assert reaches(Reaching("r")) and not reaches(PyBlock("p"))
     from blocks.supervisory.supervisor import Supervisor
-    assert reaches(Supervisor("s"))   # it starts and stops the components it finds, peers or not
+    assert reaches(Supervisor("s")) == "lifecycle"   # it starts and stops what it finds
 
 
 def test_a_tap_that_fails_fails_its_writer_in_both_modes():
@@ -745,3 +750,85 @@ def test_a_tap_that_fails_fails_its_writer_in_both_modes():
         outcomes.append(([(t, n, m) for t, n, m in e.exceptions], snapshot(comps)))
     assert outcomes[0][0] == outcomes[1][0] and "disk full" in outcomes[1][0][0][2]
     assert_same(outcomes[0][1], outcomes[1][1])
+
+
+class Acc(KernelComponent):
+    """x += g (1 + u), y = x."""
+    u = Input("doubles", size=1)
+    y = Output("doubles", size=1)
+    kernel = Kernel(params=("g",), state=("x",))
+    g = 1.0
+
+    def __init__(self, name):
+        super().__init__(name)
+        self.x = [0.0]
+
+    @staticmethod
+    def step_kernel(p, x, flow, u, y):
+        x[0] += p[0] * (1.0 + u[0])
+        y[0] = x[0]
+        return 0
+
+
+class Stopper(TaskContext):
+    """Stops a compiled component at its 20th run and starts it at its 25th, holding it
+    by an attribute only (no peers, nothing declared)."""
+    out = Output("doubles", size=1)
+
+    def __init__(self, name, other):
+        super().__init__(name)
+        self.other, self.n = other, 0
+
+    def update_hook(self):
+        self.n += 1
+        self.out.write([float(self.n)])
+        if self.n == 20:
+            self.other.stop()
+        if self.n == 25:
+            self.other.start()
+
+
+def test_a_lifecycle_call_from_any_python_component_writes_the_kernels_back():
+    # found by a review: the kernels' state was lost for the rest of the chunk
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        a, b = e.add(Acc("a")), e.add(Acc("b"))
+        py, c = e.add(Stopper("py", b)), e.add(Acc("c"))
+        connect(a.y, b.u)
+        connect(py.out, c.u)
+        for comp in (a, b, py, c):
+            e.set_activity(comp, Activity(0.001))
+            assert comp.configure() and comp.start()
+        e.run(0.1)
+        got.append((a.x, b.x, b.state, c.x))
+    assert same(got[0], got[1]) and got[1][0] == [100.0]
+
+
+def test_a_parameter_changed_in_place_one_level_down_is_seen_in_both_modes():
+    # found by a review: the interpreted update kept a list of arrays by identity
+    class Nested(Acc):
+        kernel = Kernel(params=("w",), state=("x",))
+
+        def __init__(self, name):
+            super().__init__(name)
+            self.w = [np.array([1.0]), np.array([2.0])]
+
+        @staticmethod
+        def step_kernel(p, x, flow, u, y):
+            x[0] += p[0] + p[1]
+            y[0] = x[0]
+            return 0
+
+    got = []
+    for jit in (False, True):
+        e = Engine(jit=jit)
+        k, py = e.add(Nested("k")), e.add(Stopper("py", None))
+        py.n = -10 ** 9                  # it never reaches its stop
+        for comp in (k, py):
+            e.set_activity(comp, Activity(0.001))
+            assert comp.configure() and comp.start()
+        e.at(0.0505, lambda k=k: k.w[0].__setitem__(0, 100.0))
+        e.run(0.1)
+        got.append(k.x)
+    assert got[0] == got[1] == [51 * 3.0 + 49 * 102.0]
