@@ -19,10 +19,11 @@ component's update fails by the usual rule.
 
 A plan with components that do not compile (without a step, or with an update hook of
 their own, slaves, a buffer connection), a port that a recorder or topic taps, or a
-pending ``wake_after`` runs split: the runs of compiled components between them are
-kernels of their own, called tick by tick (deployer/core/segments.py). The wall clock,
-a profile, a tick hook (a Session's recorder) or a console call keep the whole schedule
-interpreted. ``Engine.jit_refusal`` says why.
+pending ``wake_after``, or a tick hook that says what it reads (a Session's recorder)
+runs split: the runs of compiled components between them are kernels of their own,
+called tick by tick (deployer/core/segments.py). The wall clock, a profile, a tick hook
+that may read anything or a console call keep the whole schedule interpreted.
+``Engine.jit_refusal`` says why.
 The generated source holds only generated names and integers, never script text; it is
 cached on disk (deployer/core/kernel_cache.py).
 """

@@ -21,7 +21,8 @@ cycle, which the engine calls.)
 It runs in both modes. Compiled, the engine inlines it into one kernel for the graph,
 or for each run of compiled components between Python ones (deployer/core/compiled.py,
 segments.py), and packs and unpacks only between chunks of ticks. Elsewhere (a run
-recorded by tick or paced by the wall clock, a test harness) this module's
+sampled by a tick hook that may read anything, or paced by the wall clock, a test
+harness) this module's
 ``update_hook`` packs the ports and attributes into arrays and calls it, compiled on its
 own by numba; with ``--no-jit`` it calls the Python function, for a debugger. ``p`` is
 read-only: the interpreted update keeps it while the attributes it is made of do not

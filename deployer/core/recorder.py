@@ -25,7 +25,7 @@ from typing import IO, Any
 import numpy as np
 
 from .errors import DeployerError
-from .ports import InputPort, Port
+from .ports import InputPort, OutputPort, Port
 from .types import flatten, is_sequence, lookup_type
 
 _HOLD_LIMIT = 1000  # rows held back while waiting for a port's first sample
@@ -212,6 +212,17 @@ class Reporter:
         self._said: set[str] = set()
         #: Ports named as not recorded (no columns: they had not written within ``hold`` rows).
         self.not_recorded: list[str] = []
+
+    def tick_ports(self) -> list[OutputPort]:
+        """The output ports ``sample`` reads (an input port's: its writers'): a compiled
+        schedule writes them every tick (deployer/core/segments.py)."""
+        out: list[OutputPort] = []
+        for port in self.ports:
+            if isinstance(port, InputPort):
+                out += [ch.output for ch in port.channels]
+            else:
+                out.append(port)  # type: ignore[arg-type]
+        return out
 
     def sample(self, t: float) -> None:
         """Engine tick hook: record one row every ``every`` ticks."""

@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING
 from .compiled import CompiledPlan, handle_status, live_refusal, numba_available, refusal
 from .errors import LifecycleError
 from .kernel_cache import CompileFailed
-from .segments import Split
+from .segments import Split, tick_ports
 
 if TYPE_CHECKING:
     from .engine import Engine
@@ -82,14 +82,16 @@ class KernelRunner:
         """Run a chunk of ticks as one kernel when the schedule allows it; return how many
         ran (0: it did not, and the interpreted tick runs instead)."""
         e = self.engine
-        if e.clock.realtime or e.profile is not None or e.tick_hooks or e._calls:
-            return self._refuse("the run is paced, profiled, recorded by tick or called into")
+        if e.clock.realtime or e.profile is not None or e._calls:
+            return self._refuse("the run is paced, profiled or called into")
+        if e.tick_hooks and tick_ports(e.tick_hooks) is None:
+            return self._refuse("the run is sampled every tick by a hook that reads anything")
         if e._plan is None:
             e._build_plan()
         plan = e._plan
         if self._shape is None:
             self._shape = refusal(plan)  # type: ignore[arg-type]
-        why = self._shape or live_refusal(plan)  # type: ignore[arg-type]
+        why = self._shape or live_refusal(plan) or (e.tick_hooks and "the run is recorded by tick") or ""
         clock = e.clock
         k0 = clock.tick
         ticks = self._chunk

@@ -10,9 +10,10 @@ every tick, as the interpreted mode has it:
 
 - a channel from a Python writer into a segment is handed to the kernel before its call
   when it holds new data (and an event port's trigger with it);
-- an output of a segment that a Python component reads, or that a recorder or topic taps
-  (``port.sinks``), is written with ``OutputPort.write`` after the call, when the step
-  wrote it.
+- an output of a segment that a Python component reads, that a recorder or topic taps
+  (``port.sinks``) or that a tick hook reads (``tick_ports``), is written with
+  ``OutputPort.write`` after the call, when the step wrote it; the tick hooks run at the
+  end of each tick.
 
 A Python component that may read or change other components (one with peers, or whose
 class says ``reaches_peers = True``: a supervisor starts and stops them) has every segment
@@ -70,9 +71,10 @@ class Segment:
         self._snap_flags = np.zeros_like(cp.flags)
         self._snap_wrote = np.zeros_like(cp.wrote)
 
-    def pack(self, surface: Any = None) -> bool:
+    def pack(self, surface: Any = None, sampled: set[int] = frozenset()) -> bool:  # type: ignore[assignment]
         """The arrays from the components; False when a size no longer fits. ``surface``
-        writes every segment back when one of them is asked for a lifecycle transition."""
+        writes every segment back when one of them is asked for a lifecycle transition;
+        the outputs in ``sampled`` (ids) are written every tick, for the tick hooks."""
         cp = self.compiled
         if not cp.pack():
             return False
@@ -80,7 +82,8 @@ class Segment:
             comp._surface = surface
         lay = cp.layout
         spots = {(i, j) for i, j, _ in self.outside}
-        spots |= {(i, j) for i, outs in enumerate(lay.outputs) for j, port in enumerate(outs) if port.sinks}
+        spots |= {(i, j) for i, outs in enumerate(lay.outputs) for j, port in enumerate(outs)
+                  if port.sinks or id(port) in sampled}
         self.boundary = [(lay.comps[i], lay.outputs[i][j], lay.outs[i] + j, lay.held[i][j])
                          for i, j in sorted(spots)]
         self.echoes = [ch.input.owner for _, port, _, _ in self.boundary for ch in port.channels
@@ -135,6 +138,20 @@ class Segment:
         np.copyto(cp.floats, self._snap_floats)
         np.copyto(cp.flags, self._snap_flags)
         np.copyto(cp.wrote, self._snap_wrote)
+
+
+def tick_ports(hooks: list[Any]) -> set[int] | None:
+    """The ids of the output ports the engine's tick hooks read, or None when one of them
+    may read anything. A hook says what it reads by its object's ``tick_ports()`` (a
+    Reporter: the recorded ports); those are written every tick, as interpreted."""
+    out: set[int] = set()
+    for hook in hooks:
+        owner = getattr(hook, "__self__", None)
+        ports = getattr(owner, "tick_ports", None)
+        if ports is None:
+            return None
+        out.update(id(p) for p in ports())
+    return out
 
 
 def reaches(comp: Any) -> bool | str:
@@ -224,14 +241,20 @@ class Split:
         clock, plan = e.clock, self.plan
         scheduled = e._scheduled[0] if e._scheduled else None
         done = 0
+        hooks = e.tick_hooks
         try:
             while done < ticks:
                 k = k0 + done
+                t = clock.now()
                 rest = self._tick(k, items, segments)
                 if rest is not None:          # the chunk ended inside this tick
                     e._run_plan(k, rest)
+                    for hook in hooks:
+                        hook(t)
                     clock.tick += 1
                     return done + 1
+                for hook in hooks:            # what they read was written this tick
+                    hook(t)
                 clock.tick += 1
                 done += 1
                 if e.finish_reason or e._plan is not plan or e._calls or \
@@ -304,8 +327,9 @@ class Split:
         """Pack every segment; False (all left unpacked) when one no longer fits its
         layout, which is then made again at the next chunk."""
         self._current = segments
+        sampled = tick_ports(self.engine.tick_hooks) or set()
         for n, seg in enumerate(segments):
-            if not seg.pack(self._surface_all):
+            if not seg.pack(self._surface_all, sampled):
                 for other in segments[:n]:
                     other.unpack()
                 del self._segments[(seg.start, seg.stop)]

@@ -832,3 +832,35 @@ def test_a_parameter_changed_in_place_one_level_down_is_seen_in_both_modes():
         e.run(0.1)
         got.append(k.x)
     assert got[0] == got[1] == [51 * 3.0 + 49 * 102.0]
+
+
+def test_a_recorded_run_is_split_and_records_the_same_rows():
+    # a Reporter (a Session's --record) says which ports it reads: they are written every
+    # tick, and the schedule runs split instead of interpreted
+    from deployer.core.recorder import Reporter, RowBuffer
+    got = []
+    for jit in (False, True):
+        e, comps = deploy(jit, trip=0.05, python_part=True)
+        src, integ, filt, lonely, scale = comps
+        buffer = RowBuffer()
+        reporter = Reporter(buffer, [integ.y, filt.u, filt.y, scale.out])
+        e.tick_hooks.append(reporter.sample)
+        e.run(0.2)
+        reporter.close()
+        got.append((buffer.columns, buffer.times, buffer.rows, [t for t, _, _ in e.exceptions],
+                    snapshot(comps)))
+        if jit:
+            assert "recorded by tick" in e.jit_refusal or "run as kernels" in e.jit_refusal, e.jit_refusal
+            assert "run as kernels" in e.jit_refusal
+    (c0, t0, r0, x0, s0), (c1, t1, r1, x1, s1) = got
+    assert c0 == c1 and t0 == t1 and x0 == x1 and len(r0) == 200
+    np.testing.assert_allclose(np.array(r0, dtype=float), np.array(r1, dtype=float), rtol=1e-12, atol=1e-15)
+    assert_same(s0, s1)
+
+
+def test_a_hook_that_may_read_anything_keeps_the_run_interpreted():
+    e, comps = deploy(True)
+    seen = []
+    e.tick_hooks.append(lambda t: seen.append(comps[1].xi[0]))
+    e.run(0.05)
+    assert "reads anything" in e.jit_refusal and len(seen) == 50
