@@ -22,11 +22,11 @@ It runs in both modes. Compiled, the engine inlines it into one kernel for the g
 or for each run of compiled components between Python ones (deployer/core/compiled.py,
 segments.py), and packs and unpacks only between chunks of ticks. Elsewhere (a run
 sampled by a tick hook that may read anything, or paced by the wall clock, a test
-harness) this module's
-``update_hook`` packs the ports and attributes into arrays and calls it, compiled on its
-own by numba; with ``--no-jit`` it calls the Python function, for a debugger. ``p`` is
-read-only: the interpreted update keeps it while the attributes it is made of do not
-change. The shell (lifecycle, properties, operations, messages) stays Python.
+harness) this module's ``update_hook`` packs the ports and attributes into arrays and
+calls it, compiled on its own by numba; with ``--no-jit`` it calls the Python function,
+for a debugger. ``p`` is read-only: the interpreted update keeps it while the
+attributes it is made of do not change. The shell (lifecycle, properties, operations,
+messages) stays Python.
 """
 from __future__ import annotations
 
@@ -45,8 +45,6 @@ from .samples import conform
 
 #: Port types a kernel carries, as float64 arrays (a bool as 0.0 or 1.0).
 KERNEL_TYPES = ("double", "doubles", "bool", "int")
-#: Of those, the ones of one value.
-SCALAR_TYPES = ("double", "bool", "int")
 
 
 @dataclass(frozen=True)
