@@ -163,12 +163,20 @@ def _sizes(comp: KernelComponent, params: np.ndarray, state: np.ndarray) -> tupl
     return (params.size, state.size, *(comp.port_size(p) for p in ports))
 
 
+def sample_width(value: Any) -> int:
+    """How many floats a sample of a kernel's port type holds (a number: one)."""
+    kind = type(value)
+    if kind is np.ndarray:
+        return int(value.size)
+    return 1 if kind in (float, int, bool) else len(value)
+
+
 def _outside_width(port: InputPort, reader: KernelComponent) -> int:
     """The width of the samples a writer outside the kernel sends ``port``: its last one's,
     else its declared size, else the reader's."""
     ch = port.channels[0]
     if ch.value is not None:
-        return int(np.size(ch.value))
+        return sample_width(ch.value)
     writer = ch.output
     if writer.type == "doubles" and writer.size is not None:
         return int(writer.size)
@@ -386,7 +394,7 @@ class CompiledPlan:
         if any(_sizes(c, p, x) != size for c, p, x, size in zip(comps, params, states, lay.sizes)):
             return False
         for ch, _, span in lay.external:
-            if ch.value is not None and np.size(ch.value) != span.stop - span.start:
+            if ch.value is not None and sample_width(ch.value) != span.stop - span.start:
                 return False
         self.P = np.concatenate(params + [np.zeros(0)])
         self.X[:] = np.concatenate(states + [np.zeros(0)])

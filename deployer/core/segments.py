@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from .component import NEVER
-from .compiled import CompiledPlan, Plan, component_refusal, handle_status
+from .compiled import CompiledPlan, Plan, component_refusal, handle_status, sample_width
 from .kernel_cache import CompileFailed
 from .lifecycle import State
 
@@ -103,9 +103,7 @@ class Segment:
         for ch, c, a, b in self._external:
             if ch.new:
                 value = ch.value
-                kind = type(value)
-                size = value.size if kind is np.ndarray else 1 if kind in (float, int, bool) \
-                    else len(value)
+                size = sample_width(value)
                 if size != b - a:
                     raise Stale(f"{ch.input.full_name}: a sample of {size} values")
                 O[a:b] = value
@@ -185,8 +183,9 @@ class Split:
 
     def _items(self) -> list[Any]:
         """In plan order, for the components' states now: segments, runs of Python
-        entries as (start, stop), and the entry of each Python component that reaches
-        others, alone."""
+        entries as (start, stop, their fused tick), and the entry of each Python component
+        that reaches others, alone. One that reaches them by their lifecycle only runs
+        with the others: a lifecycle operation writes every segment back itself."""
         items: list[Any] = []
         kind, first = None, 0
         for idx in range(len(self.plan) + 1):
@@ -197,8 +196,8 @@ class Split:
                 now = "kernel"
             else:
                 how = reaches(comp)
-                now = "lifecycle" if how == "lifecycle" else "reaching" if how else "python"
-            if now == kind and now in ("kernel", "python"):
+                now = "reaching" if how and how != "lifecycle" else "python"
+            if now == kind and now != "reaching":
                 continue
             if kind == "kernel":
                 items.append(self._segment(first, idx))
@@ -209,8 +208,6 @@ class Split:
                 items.append((first, idx, self._fused[(first, idx)]))
             elif kind == "reaching":
                 items.append(first)
-            elif kind == "lifecycle":
-                items.append(-1 - first)
             kind, first = now, idx
         return items
 
@@ -273,24 +270,16 @@ class Split:
             if type(item) is tuple:
                 item[2](k)
                 # one of them called a compiled component's lifecycle operation, which
-                # wrote every segment back (it said nothing of reaching others)
-                if not self._packed and (not all(_live(c) for seg in segments for c in seg.components)
-                                         or not self._pack(segments)):
+                # wrote every segment back
+                if not self._packed and not self._resume(segments):
                     return item[1]
-                continue
-            if type(item) is int and item < 0:     # written back only if it asks for it
-                e._run_plan(k, -1 - item, -item)
-                if not self._packed and (not all(_live(c) for seg in segments for c in seg.components)
-                                         or not self._pack(segments)):
-                    return -item
                 continue
             if type(item) is int:
                 comp, stride, _, _ = self.plan[item]
                 if comp._triggered or (stride and k % stride == 0) or k >= comp._wake_tick:
                     self._unpack(segments)
                     e._run_plan(k, item, item + 1)
-                    if not all(_live(c) for seg in segments for c in seg.components) or \
-                            not self._pack(segments):
+                    if not self._resume(segments):
                         return item + 1
                 continue
             try:
@@ -322,6 +311,11 @@ class Split:
         for comp, exc in seg.tap_failed:
             comp._update_failed(exc)
         seg.tap_failed.clear()
+
+    def _resume(self, segments: list[Segment]) -> bool:
+        """Pack every segment again after a write-back; False (left unpacked) when one of
+        their components left Running or asked for a wake-up, or a size no longer fits."""
+        return all(_live(c) for seg in segments for c in seg.components) and self._pack(segments)
 
     def _pack(self, segments: list[Segment]) -> bool:
         """Pack every segment; False (all left unpacked) when one no longer fits its
