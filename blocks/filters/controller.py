@@ -13,7 +13,8 @@ from deployer.core.kernel import Kernel, KernelComponent
 from deployer.core.samples import conform, report_nonfinite
 
 from . import checks
-from .discretise import Prototype, lead_lag, low_pass_2, skewed_notch, tustin, weak_integrator
+from .discretise import (Prototype, lead_lag, low_pass_2, skewed_notch, tdf2_element, tustin,
+                         weak_integrator)
 
 log = logging.getLogger("deployer")
 
@@ -280,14 +281,7 @@ class Controller(KernelComponent):
             for i in range(n):
                 if not math.isfinite(err[i]):
                     continue                       # its filters hold their state
-                b, a, z = at + 1 + i * w, at + 1 + (n + i) * w, z0 + i * m
-                xi = out[i]
-                yi = p[b] * xi + (x[z] if m else 0.0)
-                for j in range(m - 1):
-                    x[z + j] = p[b + j + 1] * xi - p[a + j + 1] * yi + x[z + j + 1]
-                if m:
-                    x[z + m - 1] = p[b + m] * xi - p[a + m] * yi
-                out[i] = yi
+                out[i] = tdf2_element(p, at + 1 + i * w, at + 1 + (n + i) * w, x, z0 + i * m, m, out[i])
             at += 1 + 2 * n * w
             z0 += n * m
         for i in range(n):

@@ -12,6 +12,7 @@ import math
 from typing import NamedTuple
 
 import numpy as np
+from numba.extending import register_jitable
 
 TWO_PI = 2.0 * math.pi
 
@@ -177,6 +178,20 @@ def pid(kp: np.ndarray | float, ki: np.ndarray | float, kd: np.ndarray | float,
 
 
 # -- time response -----------------------------------------------------------------------
+@register_jitable(inline="always")
+def tdf2_element(p: np.ndarray, b: int, a: int, z: np.ndarray, at: int, m: int, x: float) -> float:
+    """One sample of one TDF-II filter of order ``m`` in a compiled step: its coefficients
+    ``p[b:b+m+1]`` and ``p[a:a+m+1]``, its state ``z[at:at+m]`` (updated). The operations
+    of ``tdf2_step`` in its order (``b1 x - a1 y + z1``), so its bits; a plain function
+    where no step is compiled."""
+    y = p[b] * x + (z[at] if m else 0.0)
+    for j in range(m - 1):          # z[j + 1] is read before it is overwritten
+        z[at + j] = p[b + j + 1] * x - p[a + j + 1] * y + z[at + j + 1]
+    if m:
+        z[at + m - 1] = p[b + m] * x - p[a + m] * y
+    return y
+
+
 def tdf2_step(b: np.ndarray, a: np.ndarray, z: np.ndarray, x: np.ndarray,
               active: np.ndarray | None = None) -> np.ndarray:
     """One sample of ``n`` transposed-direct-form-II filters; update the state ``z`` in place.

@@ -10,7 +10,7 @@ from deployer.core.kernel import Kernel, KernelComponent
 from deployer.core.samples import conform, report_nonfinite
 
 from . import checks
-from .discretise import Discrete, Prototype, tustin
+from .discretise import Discrete, Prototype, tdf2_element, tustin
 
 
 class LtiFilter(KernelComponent):
@@ -88,13 +88,7 @@ class LtiFilter(KernelComponent):
                 out[i] = math.nan
                 bad = 1
                 continue
-            b, a, z = 1 + i * w, 1 + (n + i) * w, i * m
-            yi = p[b] * xi + (x[z] if m else 0.0)
-            for j in range(m - 1):      # z[j + 1] is read before it is overwritten
-                x[z + j] = p[b + j + 1] * xi - p[a + j + 1] * yi + x[z + j + 1]
-            if m:
-                x[z + m - 1] = p[b + m] * xi - p[a + m] * yi
-            out[i] = yi
+            out[i] = tdf2_element(p, 1 + i * w, 1 + (n + i) * w, x, i * m, m, xi)
         return bad
 
     def on_status(self, code: int) -> None:
