@@ -162,6 +162,25 @@ def mu_upper_all(e: np.ndarray, scalings: bool = False):
     return (sigma, x) if scalings else sigma
 
 
+def _polished_upper(e: np.ndarray, logd: np.ndarray) -> float:
+    """sigma_max(D E D^-1) minimised by Nelder-Mead from ``logd``. The gradient descent
+    stops at a kink, where the top singular value is repeated and no single gradient
+    points down; a search by values alone goes on along it. Any D gives an upper bound."""
+    if not np.all(np.isfinite(logd)) or not np.all(np.isfinite(e)):
+        return float("inf")
+    def value(x: np.ndarray) -> float:
+        if np.abs(x).max(initial=0.0) > _LOG_D_MAX:
+            return float("inf")     # beyond any useful scaling (and the SVD's range)
+        try:
+            return _sigma(e, x)
+        except np.linalg.LinAlgError:
+            return float("inf")
+
+    res = scipy.optimize.minimize(value, logd, method="Nelder-Mead",
+                                  options={"xatol": 1e-10, "fatol": 1e-14, "maxiter": 400 * e.shape[0]})
+    return float(min(res.fun, value(logd)))
+
+
 def mu_lower_at(e: np.ndarray, upper: np.ndarray, at: np.ndarray | None = None,
                 scalings: np.ndarray | None = None) -> np.ndarray:
     """The lower bound of mu at the indices ``at`` (all when None), NaN elsewhere.
@@ -170,7 +189,8 @@ def mu_lower_at(e: np.ndarray, upper: np.ndarray, at: np.ndarray | None = None,
     top singular vectors suggest: for ``M = D E D^-1`` with ``M v = sigma u`` and
     ``|u_i| = |v_i|`` (the optimum), ``U = diag(v_i/u_i)`` gives ``M U u = sigma u``, so
     ``rho(U E) >= sigma``: the bounds meet. Where the searches' tolerances put the lower
-    bound above ``upper``, ``upper`` is raised to it (in place)."""
+    bound above ``upper``, ``upper`` is raised to it (in place); where it stays below, the
+    upper bound is searched again without its gradient (_polished_upper), and lowered."""
     ef = np.moveaxis(e, -1, 0)
     lower = np.full(ef.shape[0], np.nan)
     for k in (range(ef.shape[0]) if at is None else sorted(set(int(i) for i in at))):
@@ -183,6 +203,8 @@ def mu_lower_at(e: np.ndarray, upper: np.ndarray, at: np.ndarray | None = None,
             lower[k] = _rho(ef[k], start)          # the bounds meet: mu is known
         else:
             lower[k], _ = mu_lower(ef[k], start)
+            if scalings is not None and lower[k] < upper[k] * (1 - 1e-6):
+                upper[k] = min(upper[k], _polished_upper(ef[k], scalings[k]))
         if upper[k] < lower[k]:
             upper[k] = lower[k]
     return lower

@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 from budget import examples
 
@@ -38,15 +38,17 @@ def test_two_by_two_off_diagonal_has_mu_sqrt_of_product():
 
 @settings(max_examples=examples(15), deadline=None)
 @given(st.integers(2, 3), st.integers(0, 10_000))
+@example(3, 246)    # the upper bound's gradient descent stopped at a kink, 0.2 % high
+@example(3, 3999)
 def test_for_up_to_three_blocks_the_bounds_meet(n, seed):
     """For at most three complex blocks the D-scaled upper bound equals mu (Doyle 1982)."""
     e = _random(n, 4, seed)
     low, up = mu_bounds(e)
     assert np.all(low <= up * (1 + 1e-9))
     # equal in exact arithmetic; numerically the upper bound's minimum is nonsmooth where
-    # the top singular value is repeated, and the lower bound is a local maximum: they meet
-    # to about 1e-4 in the worst cases hypothesis finds (seed 3999: 4.1084 vs 4.1092)
-    assert np.allclose(low, up, rtol=1e-3)
+    # the top singular value is repeated (where they do not meet, it is searched again
+    # without its gradient), and the lower bound is a local maximum
+    assert np.allclose(low, up, rtol=1e-5)   # 7e-7 at worst over 800 seeds
     spectral = np.max(np.abs(np.linalg.eigvals(np.moveaxis(e, -1, 0))), axis=1)
     sigma = np.linalg.norm(np.moveaxis(e, -1, 0), 2, axis=(1, 2))
     assert np.all(spectral <= up * (1 + 1e-9)) and np.all(up <= sigma * (1 + 1e-9))
