@@ -140,10 +140,13 @@ class SimBus:
             return True
         return False
 
-    def prepare(self, dt: float) -> None:
+    def prepare(self, dt: float, compiled: bool = True) -> None:
         """Let the plants precompute what depends on the cycle time ``dt`` (called when
-        the master starts), so that the first cycle costs what the others do."""
+        the master starts), so that the first cycle costs what the others do; a plant with
+        a ``compiled`` attribute runs its step compiled or not as the engine (``--no-jit``)."""
         for plant in self.plants.values():
+            if hasattr(plant, "compiled"):
+                plant.compiled = compiled
             prepare = getattr(plant, "prepare", None)
             if prepare is not None:
                 prepare(dt)

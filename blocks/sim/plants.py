@@ -25,7 +25,9 @@ class PlantError(Exception):
 
 class Plant(Protocol):
     """What the bus needs of a plant (``set_brakes``, ``inject`` and ``prepare(dt)``, which
-    precomputes what depends on the cycle time before the first cycle, are optional)."""
+    precomputes what depends on the cycle time before the first cycle, are optional; so
+    is a bool attribute ``compiled``, which the bus sets before ``prepare`` to the engine's
+    mode: whether a step written for numba runs compiled or as Python, ``--no-jit``)."""
 
     n_motors: int
 

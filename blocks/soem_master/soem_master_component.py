@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from deployer.core.compiled import jit_wanted
 from deployer.core.errors import suggest
 from deployer.core import DeployerError, LifecycleError, Property, TaskContext, component, operation
 
@@ -137,7 +138,7 @@ class SoemMasterComponent(TaskContext):
         self.require(self.period() > 0, f"{self.name}: needs a periodic activity (the bus cycle), "
                                         f"its period is {self.period()} s")
         if self.sim is not None:
-            self.sim.prepare(self.period())
+            self.sim.prepare(self.period(), self.engine.jit if self.engine is not None else jit_wanted())
         return True
 
     def update_hook(self) -> None:

@@ -289,8 +289,34 @@ def compiled_step(fn: Callable[..., int]) -> Any:
         except ImportError:
             return None
         cacheable = inspect.getsourcefile(fn) is not None and not fn.__code__.co_filename.startswith("<")
-        entry = _compiled[id(fn)] = (fn, njit(cache=cacheable, boundscheck=True, nogil=True)(fn))
+        dispatcher = njit(cache=cacheable, boundscheck=True, nogil=True)(fn)
+        if cacheable:
+            _refresh(dispatcher, fn)
+        entry = _compiled[id(fn)] = (fn, dispatcher)
     return entry[1]
+
+
+def _refresh(dispatcher: Any, fn: Callable[..., int]) -> None:
+    """Drop numba's cached machine code of ``fn`` when what it is compiled from changed.
+
+    numba checks only the file ``fn`` is written in: a helper it calls from another
+    module (``register_jitable``), edited, would leave the old code cached. The key of
+    everything compiled (kernel_cache.step_key, which follows the helpers) is kept beside
+    the kernels; a different one flushes numba's index."""
+    from .kernel_cache import cache_folder, step_key
+    stamp = cache_folder() / "steps" / f"{fn.__module__}.{fn.__qualname__}.key"
+    key = step_key(fn)
+    try:
+        if stamp.read_text() == key:
+            return
+    except OSError:
+        pass
+    dispatcher._cache.flush()
+    try:
+        stamp.parent.mkdir(parents=True, exist_ok=True)
+        stamp.write_text(key)
+    except OSError:
+        pass        # a read-only cache: it recompiles, which is slow but right
 
 
 def _refused(exc: Exception) -> bool:

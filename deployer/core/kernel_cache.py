@@ -85,10 +85,20 @@ def code_key(fn: Callable[..., Any], h: Any, seen: set[int]) -> None:
     for const in code.co_consts:                 # the names of nested code (comprehensions)
         if isinstance(const, types.CodeType):
             names |= set(const.co_names)
+    modules = []
     for name in sorted(names):
         if name in fn.__globals__:
             h.update(name.encode())
-            _value_key(fn.__globals__[name], h, seen)
+            value = fn.__globals__[name]
+            _value_key(value, h, seen)
+            if isinstance(value, types.ModuleType):
+                modules.append(value)
+    for module in modules:                       # helpers called as module.name
+        for name in sorted(names):
+            value = getattr(module, name, None)
+            if isinstance(value, (types.FunctionType, np.ndarray, int, float)) or hasattr(value, "py_func"):
+                h.update(f"{module.__name__}.{name}".encode())
+                _value_key(value, h, seen)
     for cell in fn.__closure__ or ():
         try:
             _value_key(cell.cell_contents, h, seen)
@@ -99,7 +109,7 @@ def code_key(fn: Callable[..., Any], h: Any, seen: set[int]) -> None:
 _step_keys: dict[int, tuple[Callable[..., Any], str]] = {}
 
 
-def _step_key(fn: Callable[..., Any]) -> str:
+def step_key(fn: Callable[..., Any]) -> str:
     """A step's own key, once per function object (numba, too, freezes the globals a
     function reads when it first compiles it)."""
     entry = _step_keys.get(id(fn))
@@ -114,7 +124,7 @@ def key_of(source: str, steps: list[Callable[..., Any]]) -> str:
     """The cache key of a kernel's source and the step functions it inlines."""
     h = hashlib.sha256(source.encode())
     for fn in steps:
-        h.update(_step_key(fn).encode())
+        h.update(step_key(fn).encode())
     return h.hexdigest()[:24]
 
 

@@ -36,6 +36,9 @@ from typing import Any, Mapping
 import numpy as np
 import scipy.linalg
 
+from deployer.core.compiled import jit_wanted
+from deployer.core.kernel import compiled_step
+from sergio.models import base_step as bs
 from sergio.models.motors import clip_torques, torque_values
 from sergio.models.params import load_params
 
@@ -60,32 +63,10 @@ def torque_matrix(wheel_radius: float, centre_factor: float) -> np.ndarray:
     return wheel_radius / 4.0 * a
 
 
-def _coulomb(v_free: np.ndarray, impulse: np.ndarray) -> np.ndarray:
-    """Velocity change by a Coulomb friction impulse (>= 0) applied implicitly: it stops
-    the motion when it can, and never reverses it."""
-    return -np.minimum(np.maximum(v_free, -impulse), impulse)
-
-
-def _max(a: float, b: float) -> float:
-    """np.maximum on floats: the second operand on a tie (numpy's vector loops do so)."""
-    return a if a > b else b
-
-
-def _min(a: float, b: float) -> float:
-    """np.minimum on floats, likewise."""
-    return a if a < b else b
-
-
-def _stop(v: float, impulse: float) -> float:
-    """``_coulomb`` on floats, ``-_min(_max(v, -impulse), impulse)`` in one call."""
-    m = v if v > -impulse else -impulse
-    return -(m if m < impulse else impulse)
-
-
-def _clip_unit(r: float) -> float:
-    """``_min(_max(r, -1.0), 1.0)`` in one call."""
-    m = r if r > -1.0 else -1.0
-    return m if m < 1.0 else 1.0
+def step_function(compiled: bool) -> Any:
+    """base_step.substeps, compiled by numba when ``compiled`` (and numba is there)."""
+    fn = compiled_step(bs.substeps) if compiled else None
+    return fn if fn is not None else bs.substeps
 
 
 # Slices of the state vector x.
@@ -173,15 +154,15 @@ class MecanumBase:
         self.disconnected = np.zeros(4, dtype=bool)
         self.slipping = np.zeros(4, dtype=bool)
         self._discrete: dict[tuple, tuple[np.ndarray, np.ndarray]] = {}
-        self._roller_lhs: dict[tuple, np.ndarray] = {}
-        self._G_T = self.G.T  # one transposed view (the same strides, so the same BLAS call)
-        self._mask_key: tuple | None = None
-        self._mask_value = (np.zeros(4), np.zeros(4))
-        self._mask_lists: tuple[list[float], list[float]] = ([0.0] * 4, [0.0] * 4)
-        self._slip_on_floor = False
-        self._traction_list = np.broadcast_to(self.traction, (4,)).tolist()
-        self._motor_impulse: dict[float, list[float]] = {}
+        #: per substep length: the per-motor Coulomb impulse, the step's constants and the
+        #: rollers' inverses (base_step.substeps)
+        self._per_h: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._slip_limit = self.traction / self.k_c if self.k_c > 0.0 else np.full(4, np.inf)
+        self._traction4 = np.array(np.broadcast_to(self.traction, (4,)), dtype=float)
+        self._m_diag = np.diag(self.M).copy()
+        #: whether the per-cycle maths runs compiled (numba); the bus sets it from the
+        #: engine's mode (--no-jit) when it starts
+        self.compiled = jit_wanted()
 
     # ----------------------------------------------------------------- bus interface
     def set_motor_torques(self, torques: np.ndarray) -> None:
@@ -195,8 +176,11 @@ class MecanumBase:
     def prepare(self, dt: float) -> None:
         """Compute the exact discretisation for steps of ``dt`` now (the bus calls this
         at start), not in the first cycle: a matrix exponential of 27 x 27 takes
-        milliseconds, which a real-time first cycle does not have."""
-        self._discretisation(self._substeps(dt)[1])
+        milliseconds, which a real-time first cycle does not have; nor has it the time to
+        compile the step (or load it from numba's cache), which a call of no substeps does."""
+        h = self._substeps(dt)[1]
+        phi, gamma = self._discretisation(h)
+        self._advance(0, h, phi, gamma[:, 0].copy())
 
     def _substeps(self, dt: float) -> tuple[int, float]:
         """How many equal substeps of at most ``integration.max_substep`` make ``dt``, and their length."""
@@ -215,9 +199,14 @@ class MecanumBase:
         if any(self.disconnected.tolist()):
             tau = np.where(self.disconnected, 0.0, tau)
         drive = gamma.dot(tau)  # the input's part of the exact step, the same every substep
-        for _ in range(n_sub):
-            self._substep(h, phi, drive)
+        self._advance(n_sub, h, phi, drive)
         self.t += dt
+
+    def _advance(self, n_sub: int, h: float, phi: np.ndarray, drive: np.ndarray) -> None:
+        motor_impulse, k, roller_inverse = self._constants(h)
+        step_function(self.compiled)(n_sub, h, phi, drive, self.x, self.pose, self.slipping,
+                                     self.lifted, self.blocked, motor_impulse, k, self.T, self.G,
+                                     roller_inverse, self._m_diag, self._traction4, self._slip_limit)
 
     def motor_angles(self) -> np.ndarray:
         """Motor shaft angles [rad], 0 at start."""
@@ -313,19 +302,6 @@ class MecanumBase:
         """1.0 for wheels whose contact sticks (elastic, in the linear part), else 0.0."""
         return self._contact() * ~self.slipping
 
-    @property
-    def _mask(self) -> tuple[np.ndarray, np.ndarray]:
-        """(touching the floor, gripping) per wheel, recomputed only when faults or slip change."""
-        key = (self.lifted.tobytes(), self.slipping.tobytes())
-        if key != self._mask_key:
-            self._mask_key = key
-            self._mask_value = (self._contact(), self._gripping())
-            self._mask_lists = (self._mask_value[0].tolist(), self._mask_value[1].tolist())
-            # a slipping wheel on the floor (the first test of _traction_acts)
-            self._slip_on_floor = any(s and c > 0.0
-                                      for s, c in zip(self.slipping.tolist(), self._mask_lists[0]))
-        return self._mask_value
-
     def _rates(self, x: np.ndarray, tau: np.ndarray) -> np.ndarray:
         """Time derivative of the state under the smooth (non-Coulomb) forces; linear.
         A slipping contact is not elastic: its force is the friction impulse instead."""
@@ -358,128 +334,23 @@ class MecanumBase:
             self._discrete[key] = (ed[:_N_X, :_N_X].copy(), ed[:_N_X, _N_X:].copy())
         return self._discrete[key]
 
-    def _substep(self, h: float, phi: np.ndarray, drive: np.ndarray) -> None:
-        # The element-wise part runs on floats (numpy costs a microsecond a call on these
-        # 4-vectors), the matrix products stay numpy's: the same operations in the same
-        # order as the array form, so the same bits. _stop keeps numpy's choice of the
-        # second operand on a tie of maximum/minimum (it decides the sign of a zero).
-        # Products are written a.dot(b): the same BLAS gemv call as a @ b (the same bits,
-        # checked on these shapes), at half the call overhead.
-        x_lin = phi.dot(self.x) + drive
-        xs = x_lin.tolist()
-        contact, grip = self._mask
-        cl, gl = self._mask_lists
-        # Coulomb friction of motors (brushes, gearbox) and wheels (rolling), implicit.
-        im = self._motor_impulse.get(h)
-        if im is None:
-            im = self._motor_impulse[h] = np.broadcast_to(h * self.fc_m / self.J_m, (4,)).tolist()
-        k_roll = h * self.fc_roll / self.J_w
-        half = 0.5 * h
-        for i in range(4):
-            v = xs[12 + i]
-            d = _stop(v, im[i])
-            xs[12 + i] = v + d
-            xs[i] += half * d
-        for i in range(4):
-            v = xs[16 + i]
-            d = _stop(v, k_roll * cl[i])
-            xs[16 + i] = v + d
-            xs[4 + i] += half * d
-            xs[8 + i] += (half * gl[i]) * d
-        if not self.air:
-            vx, vy, wz = xs[20], xs[21], xs[22]
-            # x_lin[20:23]: the velocity as in xs (the friction loops above leave it)
-            dv = self._roller_impulse(h, x_lin[20:23], cl)
-            # the robot frame turns with wphi (the linear part leaves this out)
-            dv[0] += h * wz * vy
-            dv[1] -= h * wz * vx
-            for j in range(3):
-                xs[20 + j] += dv[j]
-            tdv = self.T.dot(np.array(dv)).tolist()
-            for i in range(4):
-                xs[8 + i] -= (half * gl[i]) * tdv[i]
-            x = np.array(xs)
-            if self._traction_acts(x, xs, gl):
-                self._traction(h, x, contact, grip)
-                xs = x.tolist()
-            vx, vy, wz = xs[20], xs[21], xs[22]
-            px, py, pphi = self.pose.tolist()
-            c, s = math.cos(pphi), math.sin(pphi)
-            self.pose = np.array([px + h * (c * vx - s * vy), py + h * (s * vx + c * vy),
-                                  pphi + h * wz])
-            self.x = x
-        else:
-            self.x = np.array(xs)
-
-    def _traction_acts(self, x: np.ndarray, xs: list[float], grip: list[float]) -> bool:
-        """True when ``_traction`` would change anything: a gripping contact over the
-        limit or a slipping one on the floor (its own tests, on floats; ``grip`` and the
-        slip test come from ``_mask`` of this substep)."""
-        if self._slip_on_floor:
-            return True
-        if not any(grip):
-            return False
-        tv = self.T.dot(x[_V]).tolist()
-        k_c, c_c, lim = self.k_c, self.c_c, self._traction_list
-        for i in range(4):
-            tau_c = k_c * xs[8 + i] + c_c * (xs[16 + i] - tv[i])
-            if grip[i] * (abs(tau_c) > lim[i]):
-                return True
-        return False
-
-    def _traction(self, h: float, x: np.ndarray, contact: np.ndarray, grip: np.ndarray) -> None:
-        """The traction limit mu N r: a gripping contact whose elastic torque exceeds it
-        starts to slip; a slipping one passes kinetic friction between wheel and platform
-        (a set-valued impulse, so it grips again once it can stop the relative motion)."""
-        e_rate = x[_OM_W] - self.T @ x[_V]
-        tau_c = self.k_c * x[_E] + self.c_c * e_rate
-        lim = self.traction
-        for i in np.flatnonzero(grip * (np.abs(tau_c) > lim)):
-            self.slipping[i] = True
-            x[_E.start + i] = math.copysign(self._slip_limit[i], tau_c[i])
-        for i in np.flatnonzero(self.slipping & (contact > 0.0)):
-            t_i = self.T[i]
-            m_inv_v = t_i / np.diag(self.M)
-            inv_mass = t_i @ m_inv_v + (0.0 if self.blocked[i] else 1.0 / self.J_w)
-            slip = x[_OM_W.start + i] - t_i @ x[_V]
-            impulse = h * lim[i]
-            if abs(slip) <= impulse * inv_mass:      # friction can stop the sliding: grip again
-                impulse = slip / inv_mass
-                self.slipping[i] = False
-                # the contact takes over what the drive train passes (the wheel is light)
-                twist = x[_TH_M.start + i] / self.n - x[_TH_W.start + i]
-                rate = x[_OM_M.start + i] / self.n - x[_OM_W.start + i]
-                passed = self.k_d * twist + self.c_d * rate
-                x[_E.start + i] = max(-self._slip_limit[i], min(self._slip_limit[i], passed / self.k_c))
-            else:
-                impulse = math.copysign(impulse, slip)
-            dv = impulse * m_inv_v
-            x[_V] += dv
-            if not self.blocked[i]:
-                x[_OM_W.start + i] -= impulse / self.J_w
-                x[_TH_W.start + i] -= 0.5 * h * impulse / self.J_w
-            self.pose = self.pose + 0.5 * h * self._world(dv)
-
-    def _world(self, v: np.ndarray) -> np.ndarray:
-        c, s = math.cos(self.pose[2]), math.sin(self.pose[2])
-        return np.array([c * v[0] - s * v[1], s * v[0] + c * v[1], v[2]])
-
-    def _roller_impulse(self, h: float, v: np.ndarray, contact: list[float]) -> list[float]:
-        """Velocity change by the rollers' Coulomb friction over ``h``; linear below
-        ``roller_velocity_eps`` of sideways hub speed and integrated linearly implicitly
-        there, so it settles instead of chattering. ``contact``: 1.0 or 0.0 per wheel."""
-        if self.fc_roller == 0.0:
-            return [0.0, 0.0, 0.0]
-        # element-wise on floats (see _substep), the products by G stay numpy's
-        scale, fc = 1.0 / self.v_eps, -self.fc_roller
-        ratio = [r * scale for r in self.G.dot(v).tolist()]
-        inside_l = [abs(r) < 1.0 and c > 0.0 for r, c in zip(ratio, contact)]
-        force = self._G_T.dot(np.array([(fc * c) * _clip_unit(r) for r, c in zip(ratio, contact)]))
-        key = (h, bytes(inside_l))  # the bytes of the bool array the cache was keyed on
-        lhs_inv = self._roller_lhs.get(key)
-        if lhs_inv is None:
-            inside = np.array(inside_l)
-            slope = inside * (self.fc_roller / self.v_eps)
-            lhs_inv = np.linalg.inv(self.M + h * (self.G.T * slope) @ self.G)
-            self._roller_lhs[key] = lhs_inv
-        return lhs_inv.dot(h * force).tolist()
+    def _constants(self, h: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """What base_step.substeps needs for substeps of ``h`` beyond the state: the motors'
+        Coulomb impulse, the constants ``k`` and the rollers' inverse for each pattern of
+        wheels inside their linear band (16 3 x 3 inverses, cached per ``h``)."""
+        entry = self._per_h.get(h)
+        if entry is None:
+            impulse = np.array(np.broadcast_to(h * self.fc_m / self.J_m, (4,)), dtype=float)
+            k = np.zeros(bs.N_K)
+            k[bs.K_ROLL] = h * self.fc_roll / self.J_w
+            k[bs.FC_ROLLER] = self.fc_roller
+            k[bs.ROLLER_SCALE] = 1.0 / self.v_eps
+            k[bs.K_C], k[bs.C_C], k[bs.K_D], k[bs.C_D] = self.k_c, self.c_c, self.k_d, self.c_d
+            k[bs.GEAR], k[bs.J_W], k[bs.AIR] = self.n, self.J_w, float(self.air)
+            inverses = np.empty((16, 3, 3))
+            for pattern in range(16):
+                inside = np.array([bool(pattern >> i & 1) for i in range(4)])
+                slope = inside * (self.fc_roller / self.v_eps)
+                inverses[pattern] = np.linalg.inv(self.M + h * (self.G.T * slope) @ self.G)
+            entry = self._per_h[h] = (impulse, k, inverses)
+        return entry

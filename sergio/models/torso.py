@@ -30,11 +30,20 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from deployer.core.compiled import jit_wanted
+from deployer.core.kernel import compiled_step
 from sergio.models import torso_geometry as geo
+from sergio.models import torso_step as ts
 from sergio.models.motors import clip_torques, torque_values
 from sergio.models.params import load_params
 
 DRIVES = ("legs", "trunk")
+
+
+def step_function(compiled: bool) -> Any:
+    """torso_step.substeps, compiled by numba when ``compiled`` (and numba is there)."""
+    fn = compiled_step(ts.substeps) if compiled else None
+    return fn if fn is not None else ts.substeps
 
 
 class Torso:
@@ -96,21 +105,13 @@ class Torso:
         self.h_max = min(self.h_max, 0.5 / w_es if w_es > 0 else np.inf,
                          1.0 / z_es if z_es > 0 else np.inf)
 
-        # float copies for the integrator's scalar loop
-        self._l_min, self._l_max = self.l_min.tolist(), self.l_max.tolist()
-        self._k_es, self._c_es = self.k_es.tolist(), self.c_es.tolist()
-        self._coulomb, self._dir = self.coulomb.tolist(), self.direction.tolist()
-        self._prop, self._K_a = self.proportional.tolist(), self.K_a.tolist()
         self._gain = np.broadcast_to(self.gain, (2,)).tolist()
-        self._load_constants = (float(self.g), self.link.tolist(), self.P.tolist(),
-                                float(self.com_offset), float(self.m_arms))
-        self._springs = bool(np.any(self.n_springs > 0.0))
         self._calliper_offset = np.broadcast_to(self.calliper_offset, (2,)).tolist()
         self._brake_torque = np.broadcast_to(self.brake_torque, (2,)).tolist()
-        # the last load computed, by spindle lengths: the torso often stands still (brakes,
-        # static friction), and the load is a function of the lengths alone
-        self._load_at: tuple[float, float] | None = None
-        self._load_value = (0.0, 0.0)
+        self._c = self._step_constants()
+        #: whether the per-cycle maths runs compiled (numba); the bus sets it from the
+        #: engine's mode (--no-jit) when it starts
+        self.compiled = jit_wanted()
         self._gas_springs_at: tuple[float, float] | None = None
         self._gas_springs_value = (0.0, 0.0)
 
@@ -123,6 +124,22 @@ class Torso:
         self.brakes = np.full(2, bool(p["brakes.initially_engaged"]))
         self.brake_released = np.zeros(2, dtype=bool)
         self.disconnected = np.zeros(2, dtype=bool)
+
+    def _step_constants(self) -> np.ndarray:
+        """The constants of torso_step (its G ... K_A entries)."""
+        c = np.zeros(ts.N_C)
+        c[ts.G], c[ts.COM], c[ts.ARMS] = self.g, self.com_offset, self.m_arms
+        c[ts.L1:ts.L3 + 1], c[ts.P1:ts.P3 + 1] = self.link, self.P
+        c[ts.SPRINGS] = float(np.any(self.n_springs > 0.0))
+        for at, value in ((ts.GAIN, self.gain), (ts.N_SPRINGS, self.n_springs),
+                          (ts.SPRING_LOAD, self.spring_load), (ts.SPRING_RISE, self.spring_rise),
+                          (ts.GS_LONG, self.gs_long), (ts.GS_SHORT, self.gs_short),
+                          (ts.L_MIN, self.l_min), (ts.L_MAX, self.l_max), (ts.K_ES, self.k_es),
+                          (ts.C_ES, self.c_es), (ts.COULOMB, self.coulomb),
+                          (ts.PROP, self.proportional), (ts.DIRECTION, self.direction),
+                          (ts.K_A, self.K_a)):
+            c[at:at + 2] = np.broadcast_to(value, (2,))
+        return c
 
     def _check(self) -> None:
         p = self.params
@@ -167,14 +184,16 @@ class Torso:
         n_sub = max(1, math.ceil(dt / self.h_max - 1e-9))
         h = dt / n_sub
         # np.where(disconnected, 0, tau) and np.where(brakes & ~released, holding, 0) on floats
-        tau = [0.0 if off else t for t, off in zip(self.tau.tolist(), self.disconnected.tolist())]
-        brake = [torque if on and not released else 0.0 for torque, on, released
-                 in zip(self._brake_torque, self.brakes.tolist(), self.brake_released.tolist())]
-        l, v = self.l.tolist(), self.v.tolist()
-        for _ in range(n_sub):
-            self._substep(h, tau, brake, l, v)
-        self.l, self.v = np.array(l), np.array(v)
+        tau = np.array([0.0 if off else t for t, off in zip(self.tau.tolist(), self.disconnected.tolist())])
+        brake = np.array([torque if on and not released else 0.0 for torque, on, released
+                          in zip(self._brake_torque, self.brakes.tolist(), self.brake_released.tolist())])
+        step_function(self.compiled)(n_sub, h, tau, brake, self.l, self.v, self._c)
         self.t += dt
+
+    def prepare(self, dt: float) -> None:
+        """Compile the step (or load it from numba's cache) now, when the bus starts, not in
+        the first cycle: a call of no substeps."""
+        step_function(self.compiled)(0, dt, np.zeros(2), np.zeros(2), self.l, self.v, self._c)
 
     def motor_angles(self) -> np.ndarray:
         """Motor shaft angles [rad] (legs, trunk), 0 at the initial pose."""
@@ -236,7 +255,7 @@ class Torso:
 
     def _gas_spring_floats(self) -> tuple[float, float]:
         # geo's formulas on floats: the bus asks every cycle (calliper readings); kept
-        # for the last lengths, as the load in _load_floats
+        # for the last lengths (the torso often stands still: brakes, static friction)
         l1, l2 = self.l.tolist()
         if (l1, l2) == self._gas_springs_at:
             return self._gas_springs_value
@@ -254,65 +273,14 @@ class Torso:
         return self._joint_loads(float(q0), float(q1), float(dq1), float(q2))
 
     def _joint_loads(self, q0: float, q1: float, dq1: float, q2: float) -> np.ndarray:
-        return np.array(self._joint_load_floats(q0, q1, dq1, q2))
-
-    def _joint_load_floats(self, q0: float, q1: float, dq1: float, q2: float) -> tuple[float, float]:
-        g, (l1, l2, l3), (p1, p2, p3), d3, m4 = self._load_constants
-        a1, a2, a3 = q0, q1 - q0, q2 - q1 + q0
-        c1, c2, c3, c3m = math.cos(a1), math.cos(a2), math.cos(a3 + d3), math.cos(a3)
-        q_0 = g * ((p1 + l1 * m4) * c1 + (p2 * c2 + l2 * m4 * c2) * (dq1 - 1.0)
-                   + (p3 * c3 + l3 * m4 * c3m) * (1.0 - dq1))
-        q_2 = g * (p3 * c3 + l3 * m4 * c3m)
-        if self._springs:
-            x1, dx1 = geo.leg_gas_spring(q0)
-            x2, dx2 = geo.trunk_gas_spring(q2)
-            x, dx = np.array([x1, x2]), np.array([dx1, dx2])
-            force = self.spring_load + self.spring_rise * (self.gs_long - x) / (self.gs_long - self.gs_short)
-            q_0 -= self.n_springs[0] * force[0] * dx[0]
-            q_2 -= self.n_springs[1] * force[1] * dx[1]
-        return q_0, q_2
+        return np.array(ts.joint_load(q0, q1, dq1, q2, self._c))
 
     def load_torques(self, l: np.ndarray) -> np.ndarray:
         """Motor torques [Nm] (legs, trunk) that statically balance gravity and gas springs
         at spindle lengths ``l``: joint load over dtheta_m/dq."""
-        return np.array(self._load_floats(float(l[0]), float(l[1])))
-
-    def _load_floats(self, l1: float, l2: float) -> tuple[float, float]:
-        """``load_torques`` on floats, for the integrator (kept for the last lengths:
-        equal lengths give equal bits, the lengths lie far from a signed zero)."""
-        if (l1, l2) == self._load_at:
-            return self._load_value
-        q0, q2, lever1, lever2, q1, dq1 = geo.levers_and_knee(l1, l2)
-        q_0, q_2 = self._joint_load_floats(q0, q1, dq1, q2)
-        self._load_at = (l1, l2)
-        self._load_value = (q_0 / (self._gain[0] * lever1), q_2 / (self._gain[1] * lever2))
-        return self._load_value
+        return np.array(ts.load(float(l[0]), float(l[1]), self._c))
 
     def friction_levels(self, load: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Friction torque [Nm] resisting motion (up: lengthening, down), without brakes."""
         base = self.coulomb + self.proportional * np.abs(load)
         return base + self.direction, base - self.direction
-
-    def _substep(self, h: float, tau: list[float], brake: list[float], l: list[float],
-                 v: list[float]) -> None:
-        # plain floats, updated in place: two drives do not pay for numpy's per-call overhead
-        load = self._load_floats(l[0], l[1])
-        for i in (0, 1):
-            li, vi = l[i], v[i]
-            stop = 0.0
-            if li < self._l_min[i]:        # unilateral spring-dampers: push out, never pull
-                stop = min(self._k_es[i] * (li - self._l_min[i]) + self._c_es[i] * vi, 0.0)
-            elif li > self._l_max[i]:
-                stop = max(self._k_es[i] * (li - self._l_max[i]) + self._c_es[i] * vi, 0.0)
-            base = self._coulomb[i] + self._prop[i] * abs(load[i]) + brake[i]
-            k = h / self._K_a[i]
-            v_free = vi + k * (tau[i] - load[i] - stop)
-            a_up, a_down = k * (base + self._dir[i]), k * (base - self._dir[i])
-            if v_free > a_up:
-                vi = v_free - a_up
-            elif v_free < -a_down:
-                vi = v_free + a_down
-            else:
-                vi = 0.0                   # static friction (or the brake) holds
-            v[i] = vi
-            l[i] = li + h * vi

@@ -14,6 +14,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from numba.extending import register_jitable
 
 FloatOrArray = float | np.ndarray
 
@@ -90,6 +91,7 @@ def trunk_gas_spring(q2: FloatOrArray) -> tuple[FloatOrArray, FloatOrArray]:
     return x, GS2_B * np.sin(q2 - GS2_OFFSET) / (2.0 * x)
 
 
+@register_jitable
 def clip_unit(x: float) -> float:
     """``min(1.0, max(-1.0, x))`` as conditionals (the builtins' result, NaN included;
     the builtins cost a quarter microsecond a call)."""
@@ -97,6 +99,7 @@ def clip_unit(x: float) -> float:
     return m if m < 1.0 else 1.0
 
 
+@register_jitable
 def levers_and_knee(l1: float, l2: float) -> tuple[float, float, float, float, float, float]:
     """Scalar fast path for the integrator: (q0, q2, dl1/dq0, dl2/dq2, q1, dq1/dq0) from
     the spindle lengths; the same formulas as the functions above, on floats."""

@@ -214,6 +214,43 @@ def test_a_second_process_loads_the_kernel_from_the_cache(tmp_path):
     assert list((tmp_path / "cache").glob("graph_*.py"))
 
 
+def test_a_step_compiled_alone_follows_an_edited_helper_in_another_module(tmp_path):
+    """numba's own cache checks only the step's file: a helper in another module, edited,
+    must not leave the old machine code in use (kernel.compiled_step)."""
+    (tmp_path / "helper.py").write_text(textwrap.dedent("""
+        from numba.extending import register_jitable
+        @register_jitable
+        def gain(x):
+            return 2.0 * x
+    """))
+    (tmp_path / "stepmod.py").write_text(textwrap.dedent("""
+        import helper
+        def step(x):
+            return helper.gain(x)
+    """))
+    script = tmp_path / "run.py"
+    script.write_text(textwrap.dedent(f"""
+        import sys
+        sys.path[:0] = [{str(tmp_path)!r}, {str(Path(__file__).parents[3])!r}]
+        import stepmod
+        from deployer.core.kernel import compiled_step
+        fn = compiled_step(stepmod.step)
+        print(fn(1.5), fn.stats.cache_hits and "hit" or "miss")
+    """))
+    env = dict(os.environ, DEPLOYER_CACHE=str(tmp_path / "cache"))
+
+    def run() -> list[str]:
+        r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env,
+                           timeout=300)
+        assert r.returncode == 0, r.stderr
+        return r.stdout.split()
+
+    assert run() == ["3.0", "miss"]
+    assert run() == ["3.0", "hit"]
+    (tmp_path / "helper.py").write_text((tmp_path / "helper.py").read_text().replace("2.0 * x", "3.0 * x"))
+    assert run() == ["4.5", "miss"]
+
+
 class Overrun(KernelComponent):
     """Writes one entry past its output: an IndexError, in both modes."""
     y = Output("doubles", size=2)

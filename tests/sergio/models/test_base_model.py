@@ -350,3 +350,53 @@ def test_prepare_computes_the_first_cycles_discretisation_in_advance():
     plant.set_motor_torques(np.array([0.1, -0.1, 0.1, -0.1]))
     plant.step(0.001)
     assert plant._discrete.keys() == ready.keys()
+
+
+def _faulted_run(compiled: bool, overrides: dict, dts: tuple[float, ...]) -> np.ndarray:
+    """States, pose and slip flags after every step of a run that lifts, blocks and
+    disconnects wheels and drives hard enough to slip."""
+    rng = np.random.default_rng(3)
+    plant = MecanumBase(overrides=overrides)
+    plant.compiled = compiled
+    plant.prepare(dts[0])
+    events = {300: ("wheel_lifted", "wheel2", True), 500: ("wheel_lifted", "wheel2", False),
+              700: ("wheel_blocked", "wheel3", True), 800: ("wheel_blocked", "wheel3", False),
+              900: ("motor_disconnected", "wheel1", True), 1000: ("motor_disconnected", "wheel1", False)}
+    rows = []
+    for k in range(1400):
+        if k in events:
+            assert plant.inject(*events[k])
+        amp = 0.6 if 1100 < k < 1250 else 0.15
+        plant.set_motor_torques(amp * np.sin(0.01 * k + np.arange(4)) + 0.02 * rng.standard_normal(4))
+        plant.step(dts[k % len(dts)])
+        rows.append(np.concatenate([plant.x, plant.pose, plant.slipping]))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("overrides", [{"floor.traction_coefficient": 0.05}, {},
+                                       {"config": "air"}, {"integration.max_substep": 4e-4}])
+def test_the_compiled_step_and_the_python_one_agree(overrides):
+    """The per-cycle maths (base_step.substeps) compiled by numba and run as Python, one
+    substep a cycle and several, through slip, faults and a changing cycle time."""
+    pytest.importorskip("numba")
+    dts = (1e-3, 1e-3, 2.5e-3)
+    compiled = _faulted_run(True, overrides, dts)
+    python = _faulted_run(False, overrides, dts)
+    np.testing.assert_array_equal(compiled[:, -4:], python[:, -4:])    # slip: discrete events
+    np.testing.assert_allclose(compiled[:, :-4], python[:, :-4], rtol=1e-12, atol=1e-15)
+    if overrides.get("floor.traction_coefficient"):
+        assert compiled[:, -4:].any()      # the run does slip
+
+
+@pytest.mark.parametrize("jit", [True, False])
+def test_the_bus_runs_the_plants_step_in_the_engines_mode(jit):
+    """--no-jit reaches the plants: the master's engine says how their steps run."""
+    from blocks.soem_master.soem_master_component import SoemMasterComponent
+    from deployer.core import Activity, Engine
+
+    engine = Engine(jit=jit)
+    soem = engine.add(SoemMasterComponent("Soem"))
+    engine.set_activity(soem, Activity(0.001))
+    assert soem.configure(), soem.last_error
+    assert soem.start(), soem.last_error
+    assert soem.sim.plants["base"].compiled is jit and soem.sim.plants["torso"].compiled is jit

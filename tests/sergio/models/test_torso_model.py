@@ -278,3 +278,41 @@ def test_interface_faults_and_determinism():
             u.step(1e-3)
         runs.append(u.motor_angles().tolist())
     assert runs[0] == runs[1]
+
+
+def _braked_run(compiled: bool, overrides: dict) -> np.ndarray:
+    """Lengths, velocities and loads after every step of a run through brakes, a
+    released brake, a disconnected motor, both end stops and a changing cycle time."""
+    rng = np.random.default_rng(5)
+    plant = Torso(overrides=overrides)
+    plant.compiled = compiled
+    plant.prepare(1e-3)
+    rows = []
+    for k in range(3000):
+        if k == 100:
+            plant.set_brakes([False, False])
+        if k == 1000:
+            plant.inject("brake_released", "legs", True)
+            plant.set_brakes([True, True])
+        if k == 1300:
+            plant.inject("motor_disconnected", "trunk", True)
+        if k == 1600:
+            plant.inject("motor_disconnected", "trunk", False)
+            plant.set_brakes([False, False])
+        push = 40.0 * np.sign(np.sin(0.003 * k + np.arange(2))) if k > 2000 else 0.0
+        plant.set_motor_torques(0.8 * np.sin(0.004 * k + np.arange(2)) + push
+                                + 0.05 * rng.standard_normal(2) + plant.load_torques(plant.l))
+        plant.step(1e-3 if k % 5 else 2e-3)
+        rows.append(np.concatenate([plant.l, plant.v, plant.load_torques(plant.l)]))
+    return np.array(rows)
+
+
+@pytest.mark.parametrize("overrides", [{}, {"model": "design"}, {"gas_springs.count": [2, 2]}])
+def test_the_compiled_step_and_the_python_one_agree(overrides):
+    """The per-cycle maths (torso_step.substeps) compiled by numba and run as Python."""
+    pytest.importorskip("numba")
+    compiled, python = _braked_run(True, overrides), _braked_run(False, overrides)
+    np.testing.assert_allclose(compiled, python, rtol=1e-12, atol=1e-15)
+    plant = Torso(overrides=overrides)
+    assert (compiled[:, :2] <= plant.l_min).any() and (compiled[:, :2] >= plant.l_max).any()
+    assert (compiled[:, 2:4] == 0.0).any()          # held: static friction or a brake
