@@ -30,6 +30,7 @@ messages) stays Python.
 """
 from __future__ import annotations
 
+import hashlib
 import inspect
 import math
 from collections.abc import Callable
@@ -304,7 +305,9 @@ def _refresh(dispatcher: Any, fn: Callable[..., int]) -> None:
     everything compiled (kernel_cache.step_key, which follows the helpers) is kept beside
     the kernels; a different one flushes numba's index."""
     from .kernel_cache import cache_folder, step_key
-    stamp = cache_folder() / "steps" / f"{fn.__module__}.{fn.__qualname__}.key"
+    # one stamp per source file (numba's cache is beside it): two checkouts never share one
+    where = hashlib.sha256(fn.__code__.co_filename.encode()).hexdigest()[:12]
+    stamp = cache_folder() / "steps" / f"{fn.__module__}.{fn.__qualname__}.{where}.key"
     key = step_key(fn)
     try:
         if stamp.read_text() == key:
