@@ -30,7 +30,6 @@ messages) stays Python.
 """
 from __future__ import annotations
 
-import hashlib
 import inspect
 import math
 from collections.abc import Callable
@@ -236,7 +235,7 @@ class KernelComponent(TaskContext):
         try:
             code = int(self._kernel_fn(*args))
         except Exception as exc:
-            if self._kernel_fn is self.step_kernel or not _refused(exc):
+            if self._kernel_fn is self.step_kernel or not refused(exc):
                 raise
             # numba cannot type it (nothing ran): Python from now on, as interpreted
             self._kernel_fn = self.step_kernel
@@ -282,7 +281,7 @@ _compiled: dict[int, tuple[Callable[..., int], Any]] = {}
 def compiled_step(fn: Callable[..., int]) -> Any:
     """``fn`` compiled on its own by numba (cached on disk where its source allows), or
     None without numba. It is typed at its first call, which raises a numba error when it
-    cannot be (``_refused``)."""
+    cannot be (``refused``)."""
     entry = _compiled.get(id(fn))
     if entry is None or entry[0] is not fn:
         try:
@@ -292,37 +291,28 @@ def compiled_step(fn: Callable[..., int]) -> Any:
         cacheable = inspect.getsourcefile(fn) is not None and not fn.__code__.co_filename.startswith("<")
         dispatcher = njit(cache=cacheable, boundscheck=True, nogil=True)(fn)
         if cacheable:
-            _refresh(dispatcher, fn)
+            _keyed_cache(dispatcher, fn)
         entry = _compiled[id(fn)] = (fn, dispatcher)
     return entry[1]
 
 
-def _refresh(dispatcher: Any, fn: Callable[..., int]) -> None:
-    """Drop numba's cached machine code of ``fn`` when what it is compiled from changed.
+def _keyed_cache(dispatcher: Any, fn: Callable[..., int]) -> None:
+    """Key numba's cached machine code of ``fn`` on everything it is compiled from.
 
     numba checks only the file ``fn`` is written in: a helper it calls from another
-    module (``register_jitable``), edited, would leave the old code cached. The key of
-    everything compiled (kernel_cache.step_key, which follows the helpers) is kept beside
-    the kernels; a different one flushes numba's index."""
-    from .kernel_cache import cache_folder, step_key
-    # one stamp per source file (numba's cache is beside it): two checkouts never share one
-    where = hashlib.sha256(fn.__code__.co_filename.encode()).hexdigest()[:12]
-    stamp = cache_folder() / "steps" / f"{fn.__module__}.{fn.__qualname__}.{where}.key"
+    module (``register_jitable``), edited, would leave the old code in use. Its index
+    key gets kernel_cache.step_key, which follows the helpers, so every version of them
+    is an entry of its own (wherever numba keeps its cache, and for every process)."""
+    from .kernel_cache import step_key
+    cache = getattr(dispatcher, "_cache", None)
+    index_key = getattr(cache, "_index_key", None)
+    if index_key is None:       # a numba without this hook: its own check only
+        return
     key = step_key(fn)
-    try:
-        if stamp.read_text() == key:
-            return
-    except OSError:
-        pass
-    dispatcher._cache.flush()
-    try:
-        stamp.parent.mkdir(parents=True, exist_ok=True)
-        stamp.write_text(key)
-    except OSError:
-        pass        # a read-only cache: it recompiles, which is slow but right
+    cache._index_key = lambda sig, codegen: (*index_key(sig, codegen), key)
 
 
-def _refused(exc: Exception) -> bool:
+def refused(exc: Exception) -> bool:
     """Whether ``exc`` is numba refusing to compile a step (not the step failing)."""
     try:
         from numba.core.errors import NumbaError

@@ -74,6 +74,12 @@ def _code_object_key(code: types.CodeType, h: Any) -> None:
             h.update(repr(const).encode())
 
 
+#: Modules whose functions a step calls by name but whose code is not the step's: numba
+#: compiles its own versions of them (and their bytecode would tie the key to their
+#: release, and a set's repr in it to the hash seed).
+_LIBRARIES = frozenset({"numpy", "math", "cmath", "numba", "scipy"})
+
+
 def code_key(fn: Callable[..., Any], h: Any, seen: set[int]) -> None:
     """Feed ``h`` with what numba compiles of ``fn`` (see the module's docstring)."""
     if id(fn) in seen:
@@ -91,7 +97,7 @@ def code_key(fn: Callable[..., Any], h: Any, seen: set[int]) -> None:
             h.update(name.encode())
             value = fn.__globals__[name]
             _value_key(value, h, seen)
-            if isinstance(value, types.ModuleType):
+            if isinstance(value, types.ModuleType) and value.__name__.split(".")[0] not in _LIBRARIES:
                 modules.append(value)
     for module in modules:                       # helpers called as module.name
         for name in sorted(names):

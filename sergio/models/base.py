@@ -37,8 +37,8 @@ import numpy as np
 import scipy.linalg
 
 from deployer.core.compiled import jit_wanted
-from deployer.core.kernel import compiled_step
 from sergio.models import base_step as bs
+from sergio.models import plant_step
 from sergio.models.motors import clip_torques, torque_values
 from sergio.models.params import load_params
 
@@ -63,12 +63,6 @@ def torque_matrix(wheel_radius: float, centre_factor: float) -> np.ndarray:
     return wheel_radius / 4.0 * a
 
 
-def step_function(compiled: bool) -> Any:
-    """base_step.substeps, compiled by numba when ``compiled`` (and numba is there)."""
-    fn = compiled_step(bs.substeps) if compiled else None
-    return fn if fn is not None else bs.substeps
-
-
 # Slices of the state vector x.
 _TH_M, _TH_W, _E = slice(0, 4), slice(4, 8), slice(8, 12)
 _OM_M, _OM_W, _V = slice(12, 16), slice(16, 20), slice(20, 23)
@@ -80,7 +74,8 @@ class MecanumBase:
 
     ``params_path`` None loads ``sergio/params/base.yaml``; ``overrides`` maps dotted
     parameter names to values (e.g. ``{"config": "air"}``). The state starts at rest at
-    ``initial.pose`` with untwisted drive trains and motor angles 0.
+    ``initial.pose`` with untwisted drive trains and motor angles 0. The parameters are
+    read once, here: the step's constants and matrix exponentials are made from them.
     """
 
     n_motors = 4
@@ -204,9 +199,14 @@ class MecanumBase:
 
     def _advance(self, n_sub: int, h: float, phi: np.ndarray, drive: np.ndarray) -> None:
         motor_impulse, k, roller_inverse = self._constants(h)
-        step_function(self.compiled)(n_sub, h, phi, drive, self.x, self.pose, self.slipping,
-                                     self.lifted, self.blocked, motor_impulse, k, self.T, self.G,
-                                     roller_inverse, self._m_diag, self._traction4, self._slip_limit)
+        # updated in place: whatever a caller put there, float arrays of their own
+        self.x, self.pose = plant_step.state_array(self.x), plant_step.state_array(self.pose)
+        if self.slipping.dtype != bool:
+            self.slipping = np.array(self.slipping, dtype=bool)
+        plant_step.run(bs.substeps, self.compiled, n_sub, h, phi, drive, self.x, self.pose,
+                       self.slipping, np.asarray(self.lifted, dtype=bool),
+                       np.asarray(self.blocked, dtype=bool), motor_impulse, k, self.T, self.G,
+                       roller_inverse, self._m_diag, self._traction4, self._slip_limit)
 
     def motor_angles(self) -> np.ndarray:
         """Motor shaft angles [rad], 0 at start."""

@@ -31,7 +31,7 @@ from typing import Any, Mapping
 import numpy as np
 
 from deployer.core.compiled import jit_wanted
-from deployer.core.kernel import compiled_step
+from sergio.models import plant_step
 from sergio.models import torso_geometry as geo
 from sergio.models import torso_step as ts
 from sergio.models.motors import clip_torques, torque_values
@@ -40,18 +40,13 @@ from sergio.models.params import load_params
 DRIVES = ("legs", "trunk")
 
 
-def step_function(compiled: bool) -> Any:
-    """torso_step.substeps, compiled by numba when ``compiled`` (and numba is there)."""
-    fn = compiled_step(ts.substeps) if compiled else None
-    return fn if fn is not None else ts.substeps
-
-
 class Torso:
     """SERGIO's torso as a plant of the simulated bus: 2 motor torques in (legs, trunk), 2 motor angles out.
 
     ``params_path`` None loads ``sergio/params/torso.yaml``; ``overrides`` maps dotted
     parameter names to values (e.g. ``{"model": "design"}``). Starts at rest at
     ``initial.spindle_lengths`` with the brakes as ``brakes.initially_engaged`` says.
+    The parameters are read once, here: the step's constants are made from them.
     """
 
     n_motors = 2
@@ -187,13 +182,16 @@ class Torso:
         tau = np.array([0.0 if off else t for t, off in zip(self.tau.tolist(), self.disconnected.tolist())])
         brake = np.array([torque if on and not released else 0.0 for torque, on, released
                           in zip(self._brake_torque, self.brakes.tolist(), self.brake_released.tolist())])
-        step_function(self.compiled)(n_sub, h, tau, brake, self.l, self.v, self._c)
+        # updated in place: whatever a caller put there, float arrays of their own
+        self.l, self.v = plant_step.state_array(self.l), plant_step.state_array(self.v)
+        plant_step.run(ts.substeps, self.compiled, n_sub, h, tau, brake, self.l, self.v, self._c)
         self.t += dt
 
     def prepare(self, dt: float) -> None:
         """Compile the step (or load it from numba's cache) now, when the bus starts, not in
         the first cycle: a call of no substeps."""
-        step_function(self.compiled)(0, dt, np.zeros(2), np.zeros(2), self.l, self.v, self._c)
+        plant_step.run(ts.substeps, self.compiled, 0, dt, np.zeros(2), np.zeros(2),
+                       plant_step.state_array(self.l), plant_step.state_array(self.v), self._c)
 
     def motor_angles(self) -> np.ndarray:
         """Motor shaft angles [rad] (legs, trunk), 0 at the initial pose."""

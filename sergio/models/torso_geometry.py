@@ -72,7 +72,8 @@ def knee(q0: FloatOrArray) -> tuple[FloatOrArray, FloatOrArray]:
     dq1 = 0.0
     for num, den in ((C10, C11), (C12, C13)):
         a = (num - u) / (den * x1)
-        da = (-du * den * x1 - (num - u) * den * dx1) / (den * x1) ** 2
+        w = den * x1   # squared as w * w, not ** 2: numba's is that, libm's pow may differ
+        da = (-du * den * x1 - (num - u) * den * dx1) / (w * w)
         a = np.clip(a, -1.0, 1.0)
         q1 = q1 - np.arccos(a)
         dq1 = dq1 + da / np.sqrt(np.maximum(1.0 - a * a, 1e-12))
@@ -114,7 +115,8 @@ def levers_and_knee(l1: float, l2: float) -> tuple[float, float, float, float, f
     q1, dq1 = C14, 0.0
     for num, den in ((C10, C11), (C12, C13)):
         a = (num - u) / (den * x1)
-        da = (-du * den * x1 - (num - u) * den * dx1) / (den * x1) ** 2
+        w = den * x1   # squared as w * w, not ** 2: numba's is that, libm's pow may differ
+        da = (-du * den * x1 - (num - u) * den * dx1) / (w * w)
         a = clip_unit(a)
         q1 -= math.acos(a)
         b = 1.0 - a * a

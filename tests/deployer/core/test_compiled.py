@@ -238,17 +238,24 @@ def test_a_step_compiled_alone_follows_an_edited_helper_in_another_module(tmp_pa
         print(fn(1.5), fn.stats.cache_hits and "hit" or "miss")
     """))
     env = dict(os.environ, DEPLOYER_CACHE=str(tmp_path / "cache"))
+    env.pop("NUMBA_CACHE_DIR", None)
 
-    def run() -> list[str]:
-        r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, env=env,
-                           timeout=300)
+    def run(**extra: str) -> list[str]:
+        r = subprocess.run([sys.executable, str(script)], capture_output=True, text=True,
+                           env=dict(env, **extra), timeout=300)
         assert r.returncode == 0, r.stderr
         return r.stdout.split()
 
+    helper = tmp_path / "helper.py"
+    version_a = helper.read_text()
     assert run() == ["3.0", "miss"]
     assert run() == ["3.0", "hit"]
-    (tmp_path / "helper.py").write_text((tmp_path / "helper.py").read_text().replace("2.0 * x", "3.0 * x"))
-    assert run() == ["4.5", "miss"]
+    helper.write_text(version_a.replace("2.0 * x", "3.0 * x"))
+    assert run(NUMBA_CACHE_DIR=str(tmp_path / "elsewhere")) == ["4.5", "miss"]
+    assert run() == ["4.5", "miss"]             # the first cache holds only version A
+    assert run() == ["4.5", "hit"]
+    helper.write_text(version_a)
+    assert run() == ["3.0", "hit"]              # each version is an entry of its own
 
 
 class Overrun(KernelComponent):

@@ -400,3 +400,17 @@ def test_the_bus_runs_the_plants_step_in_the_engines_mode(jit):
     assert soem.configure(), soem.last_error
     assert soem.start(), soem.last_error
     assert soem.sim.plants["base"].compiled is jit and soem.sim.plants["torso"].compiled is jit
+
+
+def test_a_state_put_in_from_outside_is_taken_as_floats():
+    # the step updates x and pose in place: an int array put in by a caller must not
+    # truncate the motion, nor a read-only one fail
+    plant = MecanumBase()
+    plant.pose = np.array([1, 2, 0])
+    x = np.zeros(23)
+    x.flags.writeable = False
+    plant.x = x
+    plant.set_motor_torques(np.array([-0.1, 0.1, 0.1, -0.1]))
+    run(plant, 0.2)
+    assert plant.pose.dtype == np.float64 and 0.001 < np.hypot(*(plant.pose[:2] - [1, 2])) < 0.1
+    assert np.abs(plant.x).max() > 0.0
