@@ -19,7 +19,7 @@ from validate.causes import BY_NAME, CAUSES, NESTED, Cause, added_parameters, un
 from validate.derivatives import States
 from validate.fitting import Fit, fit, residual
 from validate.model import EffortModel
-from validate.selection import Selection, Step, Trial, fit_cause
+from validate.selection import Selection, Step, Trial, fit_cause, select
 from validate.statistics import gain, p_value, rms, significant, test_variance
 
 
@@ -136,9 +136,24 @@ def simplify(states: States, sel: Selection) -> Selection:
     if not modified:
         return sel
     old_steps = {step.trial.cause.name: step for step in sel.steps}
-    steps = _replay(states, sel, causes, extended, old_steps, replaced)
-    return Selection(sel.nominal, steps[-1].trial.model if steps else sel.nominal, steps,
-                     sel.fit_mask, sel.hold_mask, sel.not_tried)
+    dropped = False
+    while True:
+        steps = _replay(states, sel, causes, extended, old_steps, replaced)
+        # a part that stood in for a richer finding must pass the forward test in its own
+        # place too, or it is noise the richer one carried along
+        weak = [s for s in steps if s.replaces is not None and not s.trial.counts]
+        if not weak:
+            break
+        drop = min(weak, key=lambda s: s.trial.gain).trial.cause
+        causes = [c for c in causes if c is not drop]
+        extended = _refit(states, _revert(extended, sel.nominal, drop), causes, sel.fit_mask).model
+        replaced.pop(drop.name, None)
+        dropped = True
+    out = Selection(sel.nominal, steps[-1].trial.model if steps else sel.nominal, steps,
+                    sel.fit_mask, sel.hold_mask, sel.not_tried)
+    # without the noise, what the parts explain together is no longer explained: look again
+    # (the richer finding, or the cause it had stood for, may now be the forward choice)
+    return select(states, sel.nominal, sel.fit_mask, sel.hold_mask, start=out) if dropped else out
 
 
 

@@ -44,3 +44,18 @@ def test_a_held_command_s_half_sample_is_the_tool_s_to_know_not_a_finding(tmp_pa
     assert [f["cause"] for f in found] == ["time_delay"]
     fs = rows["none"]["rate_hz"]
     assert abs(found[0]["parameters"]["delay"] * fs - 0.5) < 0.1
+
+
+def test_a_part_that_stood_in_for_a_richer_finding_must_pass_on_its_own(tmp_path):
+    # offset-100 (2000 Hz) with the half sample left to find: the backward pass replaced
+    # a richer finding by its parts and kept one (viscous friction) whose own gain was
+    # 0.7 % and held-out gain -4.6 %; every part must pass the forward test in its place
+    out = tmp_path / "offset.json"
+    assert de.main(["--kinds", "offset", "--cases", "1", "--clean", "0", "--seed", "100",
+                    "--hold", "none", "--json", str(out)]) == 0
+    row = json.loads(out.read_text())["cases"][0]
+    assert row["rc"] == 0, row.get("stderr")
+    assert row["outcome"] == "hit"
+    assert {f["cause"] for f in row["findings"]} == {"offset", "time_delay"}
+    for f in row["findings"]:
+        assert f["gain"] >= 0.02 and f["holdout_gain"] >= 0.01
