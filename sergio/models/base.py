@@ -89,12 +89,11 @@ class MecanumBase:
         for name in ("kinematics.wheel_radius", "kinematics.centre_factor", "drive.gear_ratio",
                      "drive.motor_inertia", "drive.wheel_inertia", "platform.mass",
                      "platform.inertia", "integration.max_substep",
-                     "integration.roller_velocity_eps"):
+                     "integration.roller_velocity_eps", "floor.contact_stiffness"):
             if not p[name] > 0.0:
                 raise ValueError(f"MecanumBase: parameter {name} must be positive, got {p[name]}")
         for name in ("drive.stiffness", "drive.damping", "drive.motor_coulomb",
-                     "drive.motor_viscous", "drive.motor_torque_max", "floor.contact_stiffness",
-                     "floor.contact_damping", "floor.traction_coefficient",
+                     "drive.motor_viscous", "drive.motor_torque_max", "floor.contact_damping", "floor.traction_coefficient",
                      "floor.rolling_coulomb", "floor.roller_coulomb", "floor.roller_viscous",
                      "variation.wheel_radius_std", "variation.misalignment_std"):
             if p[name] < 0.0:
@@ -152,7 +151,7 @@ class MecanumBase:
         #: per substep length: the per-motor Coulomb impulse, the step's constants and the
         #: rollers' inverses (base_step.substeps)
         self._per_h: dict[float, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        self._slip_limit = self.traction / self.k_c if self.k_c > 0.0 else np.full(4, np.inf)
+        self._slip_limit = self.traction / self.k_c
         self._traction4 = np.array(np.broadcast_to(self.traction, (4,)), dtype=float)
         self._m_diag = np.diag(self.M).copy()
         #: whether the per-cycle maths runs compiled (numba); the bus sets it from the

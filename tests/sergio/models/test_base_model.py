@@ -285,6 +285,10 @@ def test_interface_shapes_and_limits():
     with pytest.raises(ValueError, match="dt"):
         p.step(0.0)
     assert set(p.truth()) >= {"pose", "velocity", "wheel_speeds"}
+    # no contact spring: the wheels could not hold the platform (the traction limit
+    # divides by it); on blocks, config air says so instead
+    with pytest.raises(ValueError, match="floor.contact_stiffness must be positive"):
+        MecanumBase(overrides={"floor.contact_stiffness": 0.0})
 
 
 def test_faults_wheel_lifted_blocked_and_motor_disconnected():
