@@ -314,15 +314,11 @@ def _reversal_band(data: AxisData, seg: slice, dt: float, band: float) -> float:
     return 2.0 * TRANSIENT_PERIODS * changes / (REVERSAL_BUDGET * duration)
 
 
-def periodic_share(q: np.ndarray, x: np.ndarray) -> float:
+def periodic_fit(q: np.ndarray, x: np.ndarray) -> tuple[float, float]:
     """The largest share of ``x``'s power that one sinusoid over position explains, at the
     periods the spatial spectrum suggests (ripple.period_brackets): near 0 for a signal that
-    does not repeat over position."""
-    return periodic_fit(q, x)[0]
-
-
-def periodic_fit(q: np.ndarray, x: np.ndarray) -> tuple[float, float]:
-    """periodic_share and the period [unit of q] that gives it (0 when none is tried)."""
+    does not repeat over position; and the period [unit of q] that gives it (0 when none
+    is tried)."""
     from validate.ripple import period_brackets
     total = float(x @ x)
     best, best_period = 0.0, 0.0

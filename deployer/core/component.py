@@ -175,9 +175,13 @@ class TaskContext(Service):
         """Runs on entering the Exception state."""
 
     # -- lifecycle ---------------------------------------------------------------------
-    def _check(self, transition: str) -> bool:
-        if self._surface is not None:       # its state lives in a kernel's arrays: back first
+    def _surfaced(self) -> None:
+        """Its state written back first, when it lives in a compiled segment's arrays."""
+        if self._surface is not None:
             self._surface()
+
+    def _check(self, transition: str) -> bool:
+        self._surfaced()
         if self.state in ALLOWED[transition]:
             return True
         self.last_error = f"cannot {transition} from state {self.state.name}"
@@ -322,15 +326,13 @@ class TaskContext(Service):
 
     def error(self) -> None:
         """Running -> RunTimeError: ``error_hook`` runs instead of ``update_hook``."""
-        if self._surface is not None:
-            self._surface()
+        self._surfaced()
         if self.state in ALLOWED["error"]:
             self.state = State.RunTimeError
 
     def recover(self) -> bool:
         """RunTimeError -> Running, Exception -> Stopped."""
-        if self._surface is not None:
-            self._surface()
+        self._surfaced()
         if self.state == State.RunTimeError:
             self.state = State.Running
             return True
